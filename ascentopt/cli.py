@@ -46,8 +46,11 @@ def warm_start_guess(problem, method: str):
     if method == "default":
         return None
     if method == "newton":
-        from .engineering.newton import design_newton
-        design = design_newton(problem)
+        from .engineering.newton import design_newton, design_newton_max_payload
+        # a maximum-payload mission starts from the program's own payload capability: its masses
+        # are then those of the optimum's neighbourhood, not of the file's payload
+        design = (design_newton_max_payload(problem) if problem.objective == "max-payload"
+                  else design_newton(problem))
     else:
         from .engineering.closed_loop import fly_closed_loop
         design = fly_closed_loop(problem)

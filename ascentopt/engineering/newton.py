@@ -18,8 +18,12 @@ method with finite-difference Jacobians picks them so that the forward-simulated
 
 Targets (:func:`~.newton_law.injection_target`): circular orbits are entered at their radius with
 v* = sqrt(mu / r*), theta* = 0; elliptic ones at perigee (r_p, vis-viva speed, theta* = 0) or at the
-target's ``insertion_altitude``; (r, v, theta) then fix a and e. RAAN and the argument of perigee
-are not targeted by this method (they follow from the launch time and the flight).
+target's ``insertion_altitude``; (r, v, theta) then fix a and e. When the target also fixes the
+argument of perigee of an elliptic orbit (``kind = "elements"``, e >= 0.01, no insertion altitude or
+flight-path angle of its own; Delta III), the point of the ellipse where the burn is cut becomes one
+more unknown: its true anomaly nu* sets (r*, v*, theta*) and the cut-off speed, and solves
+omega = omega* (the flight lands at an argument of latitude u; omega = u - nu). RAAN is not
+targeted (it follows from the launch time and the azimuth).
 
 The paper solves the groups one at a time (psi_0, then alpha_m, then the two rates); here all
 unknowns take one joint Newton step per iteration with one forward-difference Jacobian (n + 1
@@ -45,12 +49,16 @@ from ..simulate.forward import FlightModel, simulate
 from .newton_law import (NewtonSteering, ProgramLayout, ProgramSettings, TrajectoryAborted, VerticalLaw,
                          flight_path_angle, injection_target, merge_flight, time_to_apogee)
 
-__all__ = ["TOLERANCES", "NewtonResult", "design_newton", "write_newton_report",
-           "forward_difference_jacobian", "default_stage1_cutoff_fpa"]
+__all__ = ["TOLERANCES", "NewtonResult", "design_newton", "design_newton_max_payload", "propellant_margin",
+           "write_newton_report", "forward_difference_jacobian", "default_stage1_cutoff_fpa"]
 
-#: seed 001 Table 1: accuracies required of the design
+#: seed 001 Table 1: accuracies required of the design (the argument of perigee, which the paper
+#: does not target, gets the accuracy of its other angles)
 TOLERANCES = {"inclination_deg": 0.01, "flight_path_angle_deg": 0.01, "speed_m_s": 0.01,
-              "radius_m": 0.5, "stage1_flight_path_angle_deg": 0.01}
+              "radius_m": 0.5, "stage1_flight_path_angle_deg": 0.01, "argument_of_perigee_deg": 0.01}
+#: smallest target eccentricity whose argument of perigee the design targets (below it the
+#: perigee direction is ill-defined)
+ARGP_MIN_ECCENTRICITY = 0.01
 #: Mach number that ends the program turn by default ("just before transonic")
 TURN_END_MACH = 0.8
 #: default a (t2 - t1): alpha(t2) = 4 e^-5 (1 - e^-5) alpha_m = 0.027 alpha_m
@@ -67,10 +75,12 @@ _UNKNOWNS = {
     "rate_1": ("pitch_rate_1_deg_s", 1 / _DEG, 1e-6, 0.2 * _DEG),
     "rate_2": ("pitch_rate_2_deg_s", 1 / _DEG, 1e-6, 0.2 * _DEG),
     "coast": ("coast_s", 1.0, 1e-2, 100.0),
+    "anomaly": ("insertion_true_anomaly_deg", 1 / _DEG, 1e-5, 5 * _DEG),
 }
 #: residual -> factor SI -> reported unit (the names of TOLERANCES)
 _RESIDUALS = {"inclination_deg": 1 / _DEG, "stage1_flight_path_angle_deg": 1 / _DEG,
-              "flight_path_angle_deg": 1 / _DEG, "radius_m": 1.0, "speed_m_s": 1.0}
+              "flight_path_angle_deg": 1 / _DEG, "radius_m": 1.0, "speed_m_s": 1.0,
+              "argument_of_perigee_deg": 1 / _DEG}
 
 
 def forward_difference_jacobian(func, x, f0, steps) -> np.ndarray:
@@ -85,6 +95,14 @@ def forward_difference_jacobian(func, x, f0, steps) -> np.ndarray:
         xj[j] += h
         jac[:, j] = (np.asarray(func(xj), dtype=float) - f0) / h
     return jac
+
+
+def targets_perigee_direction(problem) -> bool:
+    """Whether the design also targets the argument of perigee (see the module docstring)."""
+    target = problem.target
+    return (target.kind == "elements" and target.argument_of_perigee is not None
+            and target.eccentricity >= ARGP_MIN_ECCENTRICITY and target.insertion_radius is None
+            and target.flight_path_angle is None)
 
 
 def default_stage1_cutoff_fpa(problem) -> float:
@@ -121,6 +139,11 @@ class NewtonResult:
     unknowns: tuple = ()
     problem_name: str = ""
     run_seconds: float = 0.0
+    #: kg of propellant the last burn still holds at cut-off beyond its reserve (None: no flight)
+    propellant_margin_kg: float | None = None
+    #: the designs of :func:`design_newton_max_payload`: [{"payload_kg", "converged",
+    #: "propellant_margin_kg"}, ...] (empty for a single design)
+    payload_search: list = field(default_factory=list)
 
     def to_dict(self) -> dict:
         insertion = self.insertion.to_dict() if self.insertion is not None else None
@@ -130,6 +153,7 @@ class NewtonResult:
             "iterations": self.iterations, "simulations": self.simulations,
             "setup_simulations": self.history[0]["simulations"] if self.history else self.simulations,
             "run_seconds": self.run_seconds, "payload_kg": self.payload_kg,
+            "propellant_margin_kg": self.propellant_margin_kg, "payload_search": self.payload_search,
             "unknowns": [_UNKNOWNS[k][0] for k in self.unknowns],
             "parameters": self.parameters, "targets": self.targets, "tolerances": self.tolerances,
             "residuals": self.residuals,
@@ -139,6 +163,111 @@ class NewtonResult:
             "events": [{"event": name, "time_s": t} for name, t in (self.flight.events if self.flight else [])],
             "history": self.history,
         }
+
+
+def propellant_margin(problem, flight) -> float:
+    """kg of propellant the elements of the last burn still hold at the end of ``flight`` (a
+    full-throttle flight of ``problem``'s phases) beyond their flight-performance reserve; negative
+    when the flight burned into the reserve. The smallest over those elements."""
+    burned: dict[str, float] = {}
+    for spec, phase in zip(problem.phases, flight.phases):
+        for name in spec.burning:
+            element = problem.vehicle.element(name)
+            burned[name] = burned.get(name, 0.0) + element.mass_flow * (phase.end_time - phase.start_time)
+    last = next(ph for ph in reversed(problem.phases) if ph.burning)
+    elements = [problem.vehicle.element(name) for name in last.burning]
+    return min(e.total_propellant_mass - e.total_propellant_reserve - burned.get(e.name, 0.0) for e in elements)
+
+
+#: payload capability search: stop when the propellant margin is within this, kg
+PAYLOAD_MARGIN_TOLERANCE = 0.05
+#: ... or after this many Newton designs
+PAYLOAD_DESIGNS = 8
+
+
+def design_newton_max_payload(problem, **options) -> NewtonResult:
+    """The Newton design that carries the most payload: the largest payload whose design still
+    converges with the last burn's propellant used up to its reserve (``propellant_margin`` = 0
+    within PAYLOAD_MARGIN_TOLERANCE). A secant iteration on the payload; each design starts from
+    the previous one's unknowns. ``options`` go to :func:`design_newton` (not ``payload_mass``,
+    ``initial``). The result's ``payload_search`` lists every design tried; if even the mission's
+    own payload does not converge, that design is returned as it is."""
+    started = time.perf_counter()
+    search: list[dict] = []
+
+    def design(payload: float, start: NewtonResult | None):
+        initial = None
+        if start is not None:
+            initial = {name: start.parameters[name] for name in (_UNKNOWNS[k][0] for k in start.unknowns)
+                       if name in start.parameters}
+        result = design_newton(problem, payload_mass=payload, initial=initial, **options)
+        margin = propellant_margin(problem, result.flight) if result.flight is not None else None
+        result.propellant_margin_kg = margin
+        search.append({"payload_kg": payload, "converged": result.converged, "propellant_margin_kg": margin})
+        return result
+
+    def finish(result: NewtonResult) -> NewtonResult:
+        result.payload_search = search
+        result.run_seconds = time.perf_counter() - started
+        if result.converged:
+            result.message += (f"; payload capability of this program {result.payload_kg:.2f} kg "
+                               f"(propellant margin {result.propellant_margin_kg:.3f} kg, {len(search)} designs)")
+        return result
+
+    best = design(problem.vehicle.payload_mass, None)
+    if not best.converged:
+        return finish(best)
+    # aim inside: at zero margin the design sits on the edge of burn-out, where it may not converge
+    goal = 0.5 * PAYLOAD_MARGIN_TOLERANCE
+    previous, current, ceiling = None, best, math.inf     # ceiling: least payload that failed
+    slope = None                                           # d(margin)/d(payload), < 0
+    # a kg more payload costs the last burn about a kg of propellant on these vehicles: the first
+    # step, then secant steps through the last two converged designs, kept below the ceiling
+    trial_payload = current.payload_kg + 0.5 * (current.propellant_margin_kg - goal)
+    while len(search) < PAYLOAD_DESIGNS and not 0.0 <= current.propellant_margin_kg <= PAYLOAD_MARGIN_TOLERANCE:
+        if trial_payload >= ceiling:
+            trial_payload = 0.5 * (current.payload_kg + ceiling)
+        trial = design(max(trial_payload, 0.0), current)
+        if not trial.converged:
+            # out of reach at that payload: just below it (the secant aims close to the edge), or
+            # half-way back to the last design without a slope
+            ceiling = trial.payload_kg
+            trial_payload = 0.5 * (current.payload_kg + ceiling)
+            if slope is not None:
+                trial_payload = max(trial_payload, ceiling + 4 * PAYLOAD_MARGIN_TOLERANCE / slope)
+            continue
+        previous, current = current, trial
+        if current.propellant_margin_kg >= 0 and (not best.propellant_margin_kg >= 0
+                                                  or current.payload_kg > best.payload_kg):
+            best = current
+        slope = ((current.propellant_margin_kg - previous.propellant_margin_kg)
+                 / (current.payload_kg - previous.payload_kg))
+        if not slope < 0:
+            break
+        trial_payload = current.payload_kg - (current.propellant_margin_kg - goal) / slope
+    if best.propellant_margin_kg < 0 and current.propellant_margin_kg > best.propellant_margin_kg:
+        best = current
+    return finish(best)
+    previous, current = None, best
+    trial_payload = current.payload_kg + 0.5 * current.propellant_margin_kg
+    while len(search) < PAYLOAD_DESIGNS and abs(current.propellant_margin_kg) > PAYLOAD_MARGIN_TOLERANCE:
+        trial_payload = max(trial_payload, 0.0)
+        trial = design(trial_payload, current)
+        if not trial.converged:          # out of reach at that payload: back half-way
+            trial_payload = 0.5 * (trial_payload + current.payload_kg)
+            continue
+        previous, current = current, trial
+        if current.propellant_margin_kg >= 0 and (not best.propellant_margin_kg >= 0
+                                                  or current.payload_kg > best.payload_kg):
+            best = current
+        slope = ((current.propellant_margin_kg - previous.propellant_margin_kg)
+                 / (current.payload_kg - previous.payload_kg))
+        if not slope < 0:
+            break
+        trial_payload = current.payload_kg - current.propellant_margin_kg / slope
+    if best.propellant_margin_kg < 0 and current.propellant_margin_kg > best.propellant_margin_kg:
+        best = current
+    return finish(best)
 
 
 def write_newton_report(result: NewtonResult, out_dir) -> list[Path]:
@@ -232,7 +361,11 @@ class _Design:
                 if azimuth_start != "eq15":
                     azimuth = launch_azimuth_rotating(target.inclination, site.latitude, v_star,
                                                       earth.rotation_rate, earth.radius)
-        self.keys = tuple(keys + ["alpha_m", *layout.rate_unknowns()])
+        keys += ["alpha_m", *layout.rate_unknowns()]
+        if targets_perigee_direction(problem):
+            keys.append("anomaly")
+            self.targets["argument_of_perigee_deg"] = target.argument_of_perigee / _DEG
+        self.keys = tuple(keys)
 
         t1, t2, t3, a = times
         cutoff = layout.stage1_cutoff
@@ -256,6 +389,7 @@ class _Design:
         start = {k: initial[_UNKNOWNS[k][0]] / _UNKNOWNS[k][1] for k in self.keys if _UNKNOWNS[k][0] in initial}
         given = set(start)
         start.setdefault("azimuth", azimuth)
+        start.setdefault("anomaly", 0.0)             # perigee injection
         if t3_default:         # from a gravity turn to cut-off with its own scanned alpha_m
             scanned = self._alpha_scan()
             dense_end = self._dense_atmosphere_end(scanned)
@@ -351,12 +485,23 @@ class _Design:
 
     # -- evaluation --------------------------------------------------------------------------
     def values_of(self, given: dict) -> dict:
-        return {"azimuth": self.settings.azimuth, **given}
+        values = {"azimuth": self.settings.azimuth, **given}
+        if "anomaly" in given:
+            values["cutoff_speed"] = injection_target(self.problem, given["anomaly"])[1]
+        return values
+
+    def injection_targets(self, values: dict) -> tuple[float, float, float]:
+        """(r*, v*, theta*) for the unknowns ``values``: fixed, or moved along the target ellipse."""
+        if "anomaly" in values:
+            return injection_target(self.problem, values["anomaly"])
+        t = self.targets
+        return t["radius_m"], t["speed_m_s"], t["flight_path_angle_deg"] * _DEG
 
     def evaluate(self, x, record: bool = False):
         """Residuals (SI) and flight of the unknowns ``x``; None if the flight was aborted."""
+        values = self.values_of(dict(zip(self.keys, map(float, x))))
         law = NewtonSteering(self.sim_problem, self.layout, self.settings, self.segments,
-                             self.model.launch_frame, self.values_of(dict(zip(self.keys, map(float, x)))))
+                             self.model.launch_frame, values)
         self.simulations += 1
         try:
             flight = simulate(self.sim_problem, law, payload_mass=self.payload, model=self.model, record=record)
@@ -364,18 +509,23 @@ class _Design:
             return None
         ins = flight.insertion
         stage1_end = law.starts[self._stage1_count()][1]
+        r_star, v_star, fpa_star = self.injection_targets(values)
         res = {"stage1_flight_path_angle_deg": flight_path_angle(stage1_end)
                - self.targets["stage1_flight_path_angle_deg"] * _DEG,
-               "flight_path_angle_deg": ins.flight_path_angle - self.targets["flight_path_angle_deg"] * _DEG,
-               "radius_m": float(np.linalg.norm(law.last_state[0:3])) - self.targets["radius_m"],
-               "speed_m_s": ins.speed - self.targets["speed_m_s"]}
+               "flight_path_angle_deg": ins.flight_path_angle - fpa_star,
+               "radius_m": float(np.linalg.norm(law.last_state[0:3])) - r_star,
+               "speed_m_s": ins.speed - v_star}
         if "inclination_deg" in self.targets:
             res["inclination_deg"] = ins.inclination - self.targets["inclination_deg"] * _DEG
+        if "anomaly" in values:
+            miss = ins.argument_of_perigee - self.targets["argument_of_perigee_deg"] * _DEG
+            res["argument_of_perigee_deg"] = math.remainder(miss, 2 * math.pi)
         return {"residuals": res, "flight": flight, "insertion": ins}
 
     def _equation_names(self) -> list[str]:
         return (["inclination_deg"] if "azimuth" in self.keys else []) + \
-            ["stage1_flight_path_angle_deg", "flight_path_angle_deg", "radius_m"]
+            ["stage1_flight_path_angle_deg", "flight_path_angle_deg", "radius_m"] + \
+            (["argument_of_perigee_deg"] if "anomaly" in self.keys else [])
 
     def equations(self, out, names) -> np.ndarray:
         return np.array([out["residuals"][n] for n in names])
@@ -437,6 +587,9 @@ class _Design:
         if final is None:      # a flight that was flown before: cannot happen
             return self.result(False, "the final trajectory could not be flown again", started, x, out, iteration)
         converged = self.accuracy(final) <= 1.0
+        if "anomaly" in self.keys:         # report the point of the ellipse the design settled on
+            r_star, v_star, fpa_star = self.injection_targets(self.values_of(dict(zip(self.keys, x))))
+            self.targets.update({"radius_m": r_star, "speed_m_s": v_star, "flight_path_angle_deg": fpa_star / _DEG})
         message = (f"converged in {iteration} Newton iterations ({self.simulations} simulations): every "
                    "Table-1 accuracy met" if converged else self._failure_message(final, iteration))
         return self.result(converged, message, started, x, final, iteration)
@@ -470,7 +623,8 @@ class _Design:
 
     def _bounds(self):
         bounds = {"azimuth": (-2 * math.pi, 4 * math.pi), "alpha_m": (0.0, 45 * _DEG),
-                  "rate_1": (-2 * _DEG, 2 * _DEG), "rate_2": (-2 * _DEG, 2 * _DEG)}
+                  "rate_1": (-2 * _DEG, 2 * _DEG), "rate_2": (-2 * _DEG, 2 * _DEG),
+                  "anomaly": (-45 * _DEG, 90 * _DEG)}
         if self.layout.ignition_coast is not None:
             coast = self.problem.phases[self.layout.ignition_coast]
             bounds["coast"] = (coast.min_duration + 0.05, coast.max_duration - 0.05)
@@ -508,6 +662,8 @@ class _Design:
                   "stage1_cutoff_s": self.layout.stage1_cutoff,
                   "stage1_cutoff_fpa_target_deg": self.targets["stage1_flight_path_angle_deg"],
                   "cutoff_speed_m_s": s.cutoff_speed}
+        if x is not None and "anomaly" in self.keys:
+            params["cutoff_speed_m_s"] = self.values_of(dict(zip(self.keys, x)))["cutoff_speed"]
         names = {"rate_1": "pitch_rate_1_deg_s", "rate_2": "pitch_rate_2_deg_s", None: "zero angle of attack"}
         if self.layout.case == "coast":
             params["final_pitch_rate_deg_s"] = s.final_rate / _DEG
@@ -542,9 +698,11 @@ class _Design:
 
     def result(self, converged, message, started, x=None, out=None, iterations=0) -> NewtonResult:
         flight = merge_flight(out["flight"], self.problem, self.segments) if out and out["flight"].phases else None
+        margin = propellant_margin(self.problem, flight) if flight is not None else None
         return NewtonResult(
             converged=converged, message=message, iterations=iterations, simulations=self.simulations,
             parameters=self.parameters(x), history=self.history, payload_kg=self.payload, flight=flight,
             insertion=out["insertion"] if out else None, residuals=self._residuals(out) if out else {},
             targets=self.targets, tolerances=self.tol, loads=self.loads(flight), unknowns=self.keys,
-            problem_name=self.problem.name, run_seconds=time.perf_counter() - started)
+            problem_name=self.problem.name, run_seconds=time.perf_counter() - started,
+            propellant_margin_kg=margin)

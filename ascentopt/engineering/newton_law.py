@@ -31,6 +31,7 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from ..frames import enu_matrix, pitch_yaw_from_body_axis
+from ..orbit import OrbitalElements, state_from_elements
 from ..results import PhaseResult
 from ..errors import ProblemError
 
@@ -330,7 +331,8 @@ class NewtonSteering:
         if spec.fixed:
             return []
         if phase == self.layout.final:
-            speed = self.settings.cutoff_speed
+            # the Newton design may move v_k* along the target ellipse (argument-of-perigee targeting)
+            speed = self.values.get("cutoff_speed", self.settings.cutoff_speed)
             return [lambda t, x: math.sqrt(x[3] * x[3] + x[4] * x[4] + x[5] * x[5]) - speed]
         if spec.is_coast:
             t0 = self.starts[k][0]
@@ -372,11 +374,17 @@ def merge_flight(flight, problem, segments):
 
 # -- small helpers of the design ---------------------------------------------------------------
 
-def injection_target(problem) -> tuple[float, float, float]:
+def injection_target(problem, true_anomaly: float | None = None) -> tuple[float, float, float]:
     """(r*, v*, theta*) at cut-off, SI: the target's insertion radius (default: the perigee radius,
     i.e. the orbit radius of a circular target), the vis-viva speed there and the flight-path angle
-    that gives the target's angular momentum (0 at perigee; the target's own if it sets one)."""
+    that gives the target's angular momentum (0 at perigee; the target's own if it sets one).
+    ``true_anomaly`` (rad): the point of the target ellipse at that true anomaly instead."""
     earth, target = problem.earth, problem.target
+    if true_anomaly is not None:
+        elements = OrbitalElements(target.semi_major_axis, target.eccentricity, 0.0, 0.0, 0.0, true_anomaly)
+        position, velocity = state_from_elements(elements, earth.mu)
+        return (float(np.linalg.norm(position)), float(np.linalg.norm(velocity)),
+                flight_path_angle(np.concatenate([position, velocity])))
     radius = target.insertion_radius or target.perigee_radius
     speed = math.sqrt(earth.mu * (2.0 / radius - 1.0 / target.semi_major_axis))
     if target.flight_path_angle is not None:

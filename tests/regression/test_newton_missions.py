@@ -3,9 +3,10 @@ accuracies (inclination 0.01 deg, flight-path angle 0.01 deg, speed 0.01 m/s, ra
 stage-1 cut-off flight-path angle 0.01 deg) within 8 Newton iterations.
 
 The checks below read the achieved numbers from the flight itself (insertion and the recorded
-stage-1 cut-off state), not from the design's own residuals. Delta III is entered at the perigee
-of Betts's transfer orbit (a = 24361140 m, e = 0.7308, i = 28.5 deg); RAAN and the argument of
-perigee are not targeted by the method.
+stage-1 cut-off state), not from the design's own residuals. Delta III is entered into Betts's
+transfer orbit (2010, Ex. 6.15: a = 24361140 m, e = 0.7308, i = 28.5 deg, argument of perigee
+130.5 deg) at the true anomaly the design finds for the argument of perigee; RAAN is not targeted.
+The same orbit with a free argument of perigee is entered at perigee.
 """
 
 import functools
@@ -16,12 +17,13 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from ascentopt.engineering.newton import TOLERANCES, design_newton, write_newton_report
+from ascentopt.engineering.newton import (TOLERANCES, design_newton, design_newton_max_payload,
+                                          propellant_margin, write_newton_report)
 from ascentopt.results import Insertion
 from tests.conftest import load
 
 MISSIONS = ["thesis_300km", "thesis_400km", "delta_iii"]
-DELTA = {"a_m": 24361140.0, "e": 0.7308, "inclination_deg": 28.5}
+DELTA = {"a_m": 24361140.0, "e": 0.7308, "inclination_deg": 28.5, "argp_deg": 130.5}   # Betts 2010 Ex. 6.15
 
 
 @functools.lru_cache(maxsize=None)
@@ -81,23 +83,58 @@ def test_thesis_vehicles_reach_their_circular_orbits_with_propellant_left(name, 
     assert 0 < result.parameters["coast_s"] < 600
 
 
-def test_delta_iii_enters_the_transfer_orbit_at_perigee():
+def test_delta_iii_enters_the_transfer_orbit_with_its_argument_of_perigee():
     result = designed("delta_iii")
     ins = result.insertion.to_dict()
     # (r, v, fpa) within Table 1 fix a to ~50 m and e to ~1e-6
     assert ins["a_m"] == pytest.approx(DELTA["a_m"], abs=100.0)
     assert ins["e"] == pytest.approx(DELTA["e"], abs=1e-5)
     assert ins["inclination_deg"] == pytest.approx(DELTA["inclination_deg"], abs=0.01)
-    nu = ins["true_anomaly_deg"] % 360.0
-    assert min(nu, 360.0 - nu) < 0.03          # at perigee (|fpa| < 0.01 deg: |nu| < 0.024 deg)
-    assert result.unknowns == ("alpha_m", "rate_1", "rate_2")
+    assert ins["argp_deg"] == pytest.approx(DELTA["argp_deg"], abs=TOLERANCES["argument_of_perigee_deg"])
+    assert result.unknowns == ("alpha_m", "rate_1", "rate_2", "anomaly")
+    # past perigee, as Betts's optimum (which ends 199.3 km up, climbing at 2.86 deg)
+    assert 2.0 < result.parameters["insertion_true_anomaly_deg"] == pytest.approx(ins["true_anomaly_deg"], abs=0.01)
+    assert result.targets["flight_path_angle_deg"] > 1.0
     # a program, not an optimum: within 5 % of Betts's optimal final mass 7529.7 kg
     assert 0.95 * 7529.712412 < result.insertion.mass < 7529.712412
 
 
+def test_a_free_argument_of_perigee_is_entered_at_perigee():
+    problem = load("delta_iii")
+    target = replace(problem.target, kind="apsides", raan=None, argument_of_perigee=None)
+    result = design_newton(replace(problem, target=target))
+    assert result.converged, result.message
+    assert result.unknowns == ("alpha_m", "rate_1", "rate_2")
+    ins = result.insertion.to_dict()
+    assert ins["a_m"] == pytest.approx(DELTA["a_m"], abs=100.0)
+    nu = ins["true_anomaly_deg"] % 360.0
+    assert min(nu, 360.0 - nu) < 0.03          # at perigee (|fpa| < 0.01 deg: |nu| < 0.024 deg)
+
+
+def test_payload_capability_of_the_program():
+    # thesis 300 km mission with its 9.5 kg reserve: the largest payload whose Newton design
+    # still converges, with the last stage's propellant used down to the reserve
+    problem = load("thesis_300km_reserve")
+    result = design_newton_max_payload(problem)
+    assert result.converged, result.message
+    assert abs(result.propellant_margin_kg) <= 0.05
+    assert propellant_margin(problem, result.flight) == pytest.approx(result.propellant_margin_kg)
+    assert result.payload_kg > problem.vehicle.payload_mass          # the file's 30 kg leaves propellant
+    assert result.payload_search[0]["payload_kg"] == problem.vehicle.payload_mass
+    assert len(result.payload_search) <= 8
+    assert "payload capability" in result.message
+    # the program ignores the mission's q and pitch-rate limits, which the optimum (74.30 kg,
+    # tests/integration/test_propellant_reserve.py) obeys: it can carry slightly more
+    loads = result.loads
+    assert loads["max_dynamic_pressure_kPa"]["value"] > loads["max_dynamic_pressure_kPa"]["mission_limit"]
+    assert 60.0 < result.payload_kg < 80.0
+
+
 def test_azimuth_is_iterated_for_an_inclined_target():
     problem = load("delta_iii")
-    problem = replace(problem, target=replace(problem.target, inclination=math.radians(51.6)))
+    # Betts's argument of perigee belongs to his 28.5 deg orbit: the inclined one leaves it free
+    problem = replace(problem, target=replace(problem.target, kind="apsides", raan=None, argument_of_perigee=None,
+                                              inclination=math.radians(51.6)))
     result = design_newton(problem)
     assert result.converged, result.message
     assert result.iterations <= 8

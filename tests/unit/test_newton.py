@@ -195,9 +195,12 @@ def test_history_is_recorded():
     sims = [h["simulations"] for h in history]
     assert sims == sorted(sims) and sims[-1] < result.simulations        # + the final recorded flight
     for h in history:
-        assert set(h["unknowns"]) == {"alpha_m_deg", "pitch_rate_1_deg_s", "pitch_rate_2_deg_s"}
+        # Betts's orbit fixes the argument of perigee: the insertion point's true anomaly is iterated
+        assert set(h["unknowns"]) == {"alpha_m_deg", "pitch_rate_1_deg_s", "pitch_rate_2_deg_s",
+                                      "insertion_true_anomaly_deg"}
         assert set(h["residuals"]) == {"inclination_deg", "stage1_flight_path_angle_deg",
-                                       "flight_path_angle_deg", "radius_m", "speed_m_s"}
+                                       "flight_path_angle_deg", "radius_m", "speed_m_s",
+                                       "argument_of_perigee_deg"}
     assert history[0]["step_fraction"] is None and history[0]["updated"] == []
     assert history[0]["max_residual_over_tolerance"] > 1 >= history[-1]["max_residual_over_tolerance"]
     assert history[-1]["unknowns"] == {k: result.parameters[k] for k in history[-1]["unknowns"]}
