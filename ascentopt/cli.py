@@ -76,8 +76,9 @@ def _cmd_solve(args) -> int:
 
 
 def _cmd_newton(args) -> int:
-    from .engineering.newton import design_newton, write_newton_report
-    result = design_newton(_load(args.problem))
+    from .engineering.newton import design_newton, design_newton_max_payload, write_newton_report
+    problem = _load(args.problem)
+    result = design_newton_max_payload(problem) if args.max_payload else design_newton(problem)
     print(result.summary_text() if hasattr(result, "summary_text") else _design_text(result.to_dict()))
     if args.out:
         paths = write_newton_report(result, args.out)
@@ -134,6 +135,9 @@ def build_parser() -> argparse.ArgumentParser:
     newton = sub.add_parser("newton", help="Newton iterative design of a pitch/azimuth program (Chen)")
     newton.add_argument("problem", help="mission file (TOML)")
     newton.add_argument("--out", help="directory for newton.json and its plot")
+    newton.add_argument("--max-payload", action="store_true",
+                        help="design for the largest payload the program carries (propellant used "
+                             "down to the last burn's reserve); default: the mission's payload")
     newton.set_defaults(func=_cmd_newton)
     closed = sub.add_parser("closed-loop", help="fly the thesis's gravity-turn + altitude-feedback law (Hsiao)")
     closed.add_argument("problem", help="mission file (TOML)")

@@ -121,17 +121,9 @@ def _insertion_error(problem, insertion) -> dict:
             "flight_path_angle_deg": math.degrees(insertion.flight_path_angle)}
 
 
-def _margin(problem, final_mass, payload) -> float:
-    """Propellant left at insertion: final mass less the attached dry masses and the payload."""
-    last = len(problem.phases) - 1
-    attached = problem.attached_after(last - 1) if last > 0 else problem.vehicle.names
-    dry = sum(problem.vehicle.dropped_mass(n) for n in attached)
-    return final_mass - dry - payload
-
-
 def _outcome(name, problem, phases, insertion, payload, reached, source) -> MethodOutcome:
     return MethodOutcome(name, True, reached_orbit=reached, payload_kg=payload,
-                         propellant_margin_kg=_margin(problem, insertion.mass, payload),
+                         propellant_margin_kg=problem.propellant_left(insertion.mass, payload),
                          final_mass_kg=insertion.mass,
                          budget=delta_v_budget(source, problem).to_dict() if source is not None else {},
                          peaks=_peaks(phases), insertion_error=_insertion_error(problem, insertion),

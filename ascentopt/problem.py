@@ -223,6 +223,18 @@ class MissionProblem:
         dropped = {n for p in self.phases[: phase_index + 1] for n in p.jettison}
         return tuple(n for n in self.vehicle.names if n not in dropped)
 
+    @property
+    def insertion_dry_mass(self) -> float:
+        """kg of dry mass still attached at insertion (jettisonables included, payload excluded)."""
+        last = len(self.phases) - 1
+        attached = self.attached_after(last - 1) if last > 0 else self.vehicle.names
+        return sum(self.vehicle.dropped_mass(n) for n in attached)
+
+    def propellant_left(self, final_mass: float, payload_mass: float) -> float:
+        """kg of propellant still on board at insertion: the final mass less the dry masses still
+        attached and the payload (any flight-performance reserve included)."""
+        return final_mass - self.insertion_dry_mass - payload_mass
+
     def phase_masses(self, durations: list[float] | None = None,
                      payload_mass: float | None = None) -> list[tuple[float, float]]:
         """(mass at start, mass at end before jettison) of each phase at full throttle.

@@ -166,17 +166,9 @@ class NewtonResult:
 
 
 def propellant_margin(problem, flight) -> float:
-    """kg of propellant the elements of the last burn still hold at the end of ``flight`` (a
-    full-throttle flight of ``problem``'s phases) beyond their flight-performance reserve; negative
-    when the flight burned into the reserve. The smallest over those elements."""
-    burned: dict[str, float] = {}
-    for spec, phase in zip(problem.phases, flight.phases):
-        for name in spec.burning:
-            element = problem.vehicle.element(name)
-            burned[name] = burned.get(name, 0.0) + element.mass_flow * (phase.end_time - phase.start_time)
-    last = next(ph for ph in reversed(problem.phases) if ph.burning)
-    elements = [problem.vehicle.element(name) for name in last.burning]
-    return min(e.total_propellant_mass - e.total_propellant_reserve - burned.get(e.name, 0.0) for e in elements)
+    """kg of propellant ``flight`` still holds at insertion beyond the last burn's
+    flight-performance reserve; negative when the flight burned into the reserve."""
+    return problem.propellant_left(flight.insertion.mass, flight.payload_mass) - problem.propellant_reserve
 
 
 #: payload capability search: stop when the propellant margin is within this, kg

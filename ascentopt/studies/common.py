@@ -92,18 +92,11 @@ def circular_target(problem, altitude: float, inclination: float | None):
     return replace(problem, launch_site=site, target=Target("circular", radius, radius, inclination))
 
 
-def final_stage_dry_mass(problem) -> float:
-    """Dry mass still attached at insertion (jettisonables included), kg."""
-    last = len(problem.phases) - 1
-    attached = problem.attached_after(last - 1) if last > 0 else problem.vehicle.names
-    return sum(problem.vehicle.dropped_mass(n) for n in attached)
-
-
 def propellant_margin(problem, result) -> float | None:
     """Propellant left at insertion (kg): final mass less the attached dry masses and payload."""
     if not result.success:
         return None
-    return result.final_mass - final_stage_dry_mass(problem) - result.payload_mass
+    return problem.propellant_left(result.final_mass, result.payload_mass)
 
 
 # -- solving ------------------------------------------------------------------------------------

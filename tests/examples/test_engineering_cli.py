@@ -28,6 +28,17 @@ def test_newton_writes_its_report(tmp_path):
     assert (tmp_path / "newton.png").exists()
 
 
+def test_newton_max_payload_reports_the_program_capability(tmp_path):
+    done = run("newton", "problems/thesis_300km_reserve.toml", "--max-payload", "--out", str(tmp_path))
+    assert done.returncode == 0, done.stdout + done.stderr
+    data = json.loads((tmp_path / "newton.json").read_text())
+    assert data["converged"] is True
+    # the search starts at the file's 30 kg and ends with the last stage down to its 9.5 kg reserve
+    assert data["payload_search"][0]["payload_kg"] == 30.0
+    assert data["payload_kg"] > 30.0 and 0.0 <= data["propellant_margin_kg"] <= 0.05
+    assert "payload capability" in done.stdout
+
+
 def test_closed_loop_writes_its_report(tmp_path):
     done = run("closed-loop", "problems/thesis_300km.toml", "--out", str(tmp_path))
     assert done.returncode == 0, done.stdout + done.stderr
