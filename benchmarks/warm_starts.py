@@ -6,9 +6,11 @@
 Per shipped mission: Ipopt iterations, seconds and outcome with the default guess and with
 each engineering warm start (Newton iterative design; the thesis's closed-loop law where it
 applies). Then a sweep of circular targets (altitudes 200-1500 km, inclinations from the launch
-latitude to 98 deg) for the thesis's 400 km vehicle (Hsiao 2010 Table 5.1) with a free launch
-azimuth and maximum payload: success rate and iterations of the default guess and of the Newton
-warm start, over all targets and over those the vehicle can reach at all (see ``reachable``).
+latitude to 98 deg) with a free launch azimuth for the thesis's 400 km vehicle (Hsiao 2010 Table
+5.1, maximum payload) or, with ``--vehicle delta_iii``, for Betts's Delta III (maximum final mass,
+a vehicle that reaches every target of the sweep): success rate and iterations of the default
+guess and of the Newton warm start, over all targets and over those the vehicle can reach at all
+(see ``reachable``).
 The sweep flies planar ascents at the azimuth of each inclination (``yaw_steering = false``);
 ``--yaw-steering`` frees the yaw instead. Each sweep point is solved in a worker process.
 """
@@ -54,16 +56,24 @@ def shipped(methods):
                   f"{row['seconds']:>9.2f}  {objective}", flush=True)
 
 
-def sweep_problem(altitude_km: float, inclination_deg: float, yaw_steering: bool = False):
-    """The thesis 400 km vehicle aimed at a circular orbit, free launch azimuth, maximum payload;
-    ``yaw_steering`` False: a planar ascent at the azimuth that reaches the inclination."""
+#: sweep vehicles: mission file and objective
+VEHICLES = {"thesis_400km": "max-payload", "delta_iii": "max-final-mass"}
+
+
+def sweep_data(vehicle: str) -> dict:
+    return tomllib.loads((ROOT / "problems" / f"{vehicle}.toml").read_text())
+
+
+def sweep_problem(altitude_km: float, inclination_deg: float, yaw_steering: bool = False,
+                  vehicle: str = "thesis_400km"):
+    """``vehicle``'s mission aimed at a circular orbit, free launch azimuth, its objective of
+    VEHICLES; ``yaw_steering`` False: a planar ascent at the azimuth that reaches the inclination."""
     from ascentopt import MissionProblem
-    data = tomllib.loads((ROOT / "problems" / "thesis_400km.toml").read_text())
-    data = copy.deepcopy(data)
+    data = copy.deepcopy(sweep_data(vehicle))
     data["launch_site"].pop("azimuth_deg", None)
     data["launch_site"]["yaw_steering"] = yaw_steering
     data["target"] = {"kind": "circular", "altitude_km": altitude_km, "inclination_deg": inclination_deg}
-    data["objective"] = {"kind": "max-payload"}
+    data["objective"] = {"kind": VEHICLES[vehicle]}
     # a failing point gives up after 400 iterations (per NLP round) to keep the sweep short
     data.setdefault("solver", {})["max_iterations"] = 400
     return MissionProblem.from_dict(data)
@@ -86,18 +96,21 @@ def reachable(problem) -> bool:
 
 
 def sweep_point(args):
-    altitude, inclination, methods, yaw_steering = args
-    problem = sweep_problem(altitude, inclination, yaw_steering)
+    altitude, inclination, methods, yaw_steering, vehicle = args
+    problem = sweep_problem(altitude, inclination, yaw_steering, vehicle)
     rows = [attempt(problem, m) for m in methods]
     return altitude, inclination, rows, any(r["success"] for r in rows) or reachable(problem)
 
 
-def sweep(points: int, workers: int, methods=("default", "newton"), yaw_steering: bool = False):
+def sweep(points: int, workers: int, methods=("default", "newton"), yaw_steering: bool = False,
+          vehicle: str = "thesis_400km"):
     altitudes = np.linspace(200.0, 1500.0, 10)
-    inclinations = np.linspace(22.5, 98.0, 5)
-    grid = [(float(a), float(i), methods, yaw_steering) for a in altitudes for i in inclinations][:points]
-    print(f"\nsweep: {len(grid)} circular targets, thesis 400 km vehicle, free azimuth "
-          f"({'with' if yaw_steering else 'no'} yaw steering), max payload")
+    latitude = round(sweep_data(vehicle)["launch_site"]["latitude_deg"], 1)
+    inclinations = np.linspace(max(latitude, 22.5), 98.0, 5)
+    grid = [(float(a), float(i), methods, yaw_steering, vehicle)
+            for a in altitudes for i in inclinations][:points]
+    print(f"\nsweep: {len(grid)} circular targets, {vehicle} vehicle, free azimuth "
+          f"({'with' if yaw_steering else 'no'} yaw steering), {VEHICLES[vehicle]}")
     totals = {m: [0, []] for m in methods}
     reachable_count = 0
     with ProcessPoolExecutor(workers) as pool:
@@ -123,6 +136,8 @@ def main():
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument("--sweep-methods", default="default,newton", help="starts tried at every sweep point")
     parser.add_argument("--skip-shipped", action="store_true", help="only the sweep")
+    parser.add_argument("--vehicle", choices=sorted(VEHICLES), default="thesis_400km",
+                        help="the vehicle of the sweep")
     parser.add_argument("--yaw-steering", action="store_true",
                         help="sweep with yaw steering (one NLP with the yaw free) instead of planar ascents")
     args = parser.parse_args()
@@ -135,7 +150,7 @@ def main():
     if not args.skip_shipped:
         shipped(methods)
     if args.sweep:
-        sweep(args.sweep, args.workers, tuple(args.sweep_methods.split(",")), args.yaw_steering)
+        sweep(args.sweep, args.workers, tuple(args.sweep_methods.split(",")), args.yaw_steering, args.vehicle)
 
 
 if __name__ == "__main__":
