@@ -46,7 +46,8 @@ def warm_start_guess(problem, method: str):
     if method == "default":
         return None
     if method == "newton":
-        from .engineering.newton import design_newton, design_newton_max_payload
+        from .engineering.newton import design_newton
+        from .engineering.newton_payload import design_newton_max_payload
         # a maximum-payload mission starts from the program's own payload capability: its masses
         # are then those of the optimum's neighbourhood, not of the file's payload
         design = (design_newton_max_payload(problem) if problem.objective == "max-payload"
@@ -76,7 +77,8 @@ def _cmd_solve(args) -> int:
 
 
 def _cmd_newton(args) -> int:
-    from .engineering.newton import design_newton, design_newton_max_payload, write_newton_report
+    from .engineering.newton import design_newton, write_newton_report
+    from .engineering.newton_payload import design_newton_max_payload
     problem = _load(args.problem)
     result = design_newton_max_payload(problem) if args.max_payload else design_newton(problem)
     print(result.summary_text() if hasattr(result, "summary_text") else _design_text(result.to_dict()))

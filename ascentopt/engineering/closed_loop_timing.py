@@ -1,5 +1,4 @@
 """The turn-time prediction (3.2) of the thesis (Hsiao 2010, section 3.2).
-from ..errors import ProblemError
 
 Flying the gravity turn, the thesis's flight computer asks at each instant of stage 2: if the
 vehicle turned now (pitch-over (4.2)), where would it be at the stage-3 ignition t2? It models the
@@ -16,6 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..errors import ProblemError
 from .closed_loop_law import (
     THESIS_GAMMA_RATE_BURN,
     THESIS_GAMMA_RATE_COAST,

@@ -49,7 +49,7 @@ from ..simulate.forward import FlightModel, simulate
 from .newton_law import (NewtonSteering, ProgramLayout, ProgramSettings, TrajectoryAborted, VerticalLaw,
                          flight_path_angle, injection_target, merge_flight, time_to_apogee)
 
-__all__ = ["TOLERANCES", "NewtonResult", "design_newton", "design_newton_max_payload", "propellant_margin",
+__all__ = ["TOLERANCES", "NewtonResult", "design_newton", "propellant_margin",
            "write_newton_report", "forward_difference_jacobian", "default_stage1_cutoff_fpa"]
 
 #: seed 001 Table 1: accuracies required of the design (the argument of perigee, which the paper
@@ -145,6 +145,12 @@ class NewtonResult:
     #: "propellant_margin_kg"}, ...] (empty for a single design)
     payload_search: list = field(default_factory=list)
 
+    @property
+    def unknown_values(self) -> dict:
+        """The iterated unknowns of the design, by reported name (as ``initial`` takes them)."""
+        return {name: self.parameters[name] for name in (_UNKNOWNS[k][0] for k in self.unknowns)
+                if name in self.parameters}
+
     def to_dict(self) -> dict:
         insertion = self.insertion.to_dict() if self.insertion is not None else None
         return {
@@ -169,97 +175,6 @@ def propellant_margin(problem, flight) -> float:
     """kg of propellant ``flight`` still holds at insertion beyond the last burn's
     flight-performance reserve; negative when the flight burned into the reserve."""
     return problem.propellant_left(flight.insertion.mass, flight.payload_mass) - problem.propellant_reserve
-
-
-#: payload capability search: stop when the propellant margin is within this, kg
-PAYLOAD_MARGIN_TOLERANCE = 0.05
-#: ... or after this many Newton designs
-PAYLOAD_DESIGNS = 8
-
-
-def design_newton_max_payload(problem, **options) -> NewtonResult:
-    """The Newton design that carries the most payload: the largest payload whose design still
-    converges with the last burn's propellant used up to its reserve (``propellant_margin`` = 0
-    within PAYLOAD_MARGIN_TOLERANCE). A secant iteration on the payload; each design starts from
-    the previous one's unknowns. ``options`` go to :func:`design_newton` (not ``payload_mass``,
-    ``initial``). The result's ``payload_search`` lists every design tried; if even the mission's
-    own payload does not converge, that design is returned as it is."""
-    started = time.perf_counter()
-    search: list[dict] = []
-
-    def design(payload: float, start: NewtonResult | None):
-        initial = None
-        if start is not None:
-            initial = {name: start.parameters[name] for name in (_UNKNOWNS[k][0] for k in start.unknowns)
-                       if name in start.parameters}
-        result = design_newton(problem, payload_mass=payload, initial=initial, **options)
-        margin = propellant_margin(problem, result.flight) if result.flight is not None else None
-        result.propellant_margin_kg = margin
-        search.append({"payload_kg": payload, "converged": result.converged, "propellant_margin_kg": margin})
-        return result
-
-    def finish(result: NewtonResult) -> NewtonResult:
-        result.payload_search = search
-        result.run_seconds = time.perf_counter() - started
-        if result.converged:
-            result.message += (f"; payload capability of this program {result.payload_kg:.2f} kg "
-                               f"(propellant margin {result.propellant_margin_kg:.3f} kg, {len(search)} designs)")
-        return result
-
-    best = design(problem.vehicle.payload_mass, None)
-    if not best.converged:
-        return finish(best)
-    # aim inside: at zero margin the design sits on the edge of burn-out, where it may not converge
-    goal = 0.5 * PAYLOAD_MARGIN_TOLERANCE
-    previous, current, ceiling = None, best, math.inf     # ceiling: least payload that failed
-    slope = None                                           # d(margin)/d(payload), < 0
-    # a kg more payload costs the last burn about a kg of propellant on these vehicles: the first
-    # step, then secant steps through the last two converged designs, kept below the ceiling
-    trial_payload = current.payload_kg + 0.5 * (current.propellant_margin_kg - goal)
-    while len(search) < PAYLOAD_DESIGNS and not 0.0 <= current.propellant_margin_kg <= PAYLOAD_MARGIN_TOLERANCE:
-        if trial_payload >= ceiling:
-            trial_payload = 0.5 * (current.payload_kg + ceiling)
-        trial = design(max(trial_payload, 0.0), current)
-        if not trial.converged:
-            # out of reach at that payload: just below it (the secant aims close to the edge), or
-            # half-way back to the last design without a slope
-            ceiling = trial.payload_kg
-            trial_payload = 0.5 * (current.payload_kg + ceiling)
-            if slope is not None:
-                trial_payload = max(trial_payload, ceiling + 4 * PAYLOAD_MARGIN_TOLERANCE / slope)
-            continue
-        previous, current = current, trial
-        if current.propellant_margin_kg >= 0 and (not best.propellant_margin_kg >= 0
-                                                  or current.payload_kg > best.payload_kg):
-            best = current
-        slope = ((current.propellant_margin_kg - previous.propellant_margin_kg)
-                 / (current.payload_kg - previous.payload_kg))
-        if not slope < 0:
-            break
-        trial_payload = current.payload_kg - (current.propellant_margin_kg - goal) / slope
-    if best.propellant_margin_kg < 0 and current.propellant_margin_kg > best.propellant_margin_kg:
-        best = current
-    return finish(best)
-    previous, current = None, best
-    trial_payload = current.payload_kg + 0.5 * current.propellant_margin_kg
-    while len(search) < PAYLOAD_DESIGNS and abs(current.propellant_margin_kg) > PAYLOAD_MARGIN_TOLERANCE:
-        trial_payload = max(trial_payload, 0.0)
-        trial = design(trial_payload, current)
-        if not trial.converged:          # out of reach at that payload: back half-way
-            trial_payload = 0.5 * (trial_payload + current.payload_kg)
-            continue
-        previous, current = current, trial
-        if current.propellant_margin_kg >= 0 and (not best.propellant_margin_kg >= 0
-                                                  or current.payload_kg > best.payload_kg):
-            best = current
-        slope = ((current.propellant_margin_kg - previous.propellant_margin_kg)
-                 / (current.payload_kg - previous.payload_kg))
-        if not slope < 0:
-            break
-        trial_payload = current.payload_kg - current.propellant_margin_kg / slope
-    if best.propellant_margin_kg < 0 and current.propellant_margin_kg > best.propellant_margin_kg:
-        best = current
-    return finish(best)
 
 
 def write_newton_report(result: NewtonResult, out_dir) -> list[Path]:

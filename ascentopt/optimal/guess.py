@@ -20,7 +20,6 @@ from typing import Callable
 import numpy as np
 from scipy.interpolate import CubicSpline
 
-from ..dynamics.point_mass import N_CONTROLS, N_STATES
 from ..frames import pitch_yaw_from_body_axis
 from ..orbit import OrbitalElements, state_from_elements
 

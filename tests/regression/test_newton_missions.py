@@ -17,8 +17,8 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from ascentopt.engineering.newton import (TOLERANCES, design_newton, design_newton_max_payload,
-                                          propellant_margin, write_newton_report)
+from ascentopt.engineering.newton import TOLERANCES, design_newton, propellant_margin, write_newton_report
+from ascentopt.engineering.newton_payload import design_newton_max_payload
 from ascentopt.results import Insertion
 from tests.conftest import load
 

@@ -181,6 +181,19 @@ def test_phase_roles_need_the_thesis_layout():
 
 # -- the turn-time prediction (3.2) -------------------------------------------------------------
 
+def test_prediction_needs_fixed_phases_before_the_coast():
+    # the end of the turn burn must be a known time; a free stage 2 is a clear mission error
+    from dataclasses import replace
+
+    problem = load("thesis_300km")
+    phases = list(problem.phases)
+    burn = phases[2]
+    phases[2] = replace(burn, duration=None, min_duration=0.5 * burn.duration, max_duration=burn.duration)
+    state, _, _ = state_at(problem, 0.05, 110e3, 2500.0, math.radians(45.0), mass=5000.0)
+    with pytest.raises(ValueError, match="^phases: the turn-time prediction needs fixed phases"):
+        predicted_altitude(replace(problem, phases=phases), 120.0, state)
+
+
 def test_prediction_constant_speed_matches_direct_quadrature():
     # (3.2) as printed has "-0.0019 (160 - t2)" in the coast term: a constant of the wrong sign
     # (gamma would grow while coasting). The corrected integrand is gamma_t1 - 0.013 (160 - t1)
