@@ -42,9 +42,14 @@ def _cmd_check(args) -> int:
 
 
 def warm_start_guess(problem, method: str):
-    """The initial guess of ``ascentopt solve --warm-start METHOD`` (None: the default guess)."""
+    """``(guess, note)`` for ``ascentopt solve --warm-start METHOD``: the initial guess (None: the
+    default guess) and, when the method's own design failed (a Newton design that did not
+    converge, a closed-loop flight that did not reach orbit), why the default guess is used
+    instead (else None). A failed design's last iterate is no trajectory to start from: the
+    Newton program tumbling short of a 1500 km target took Ipopt 420 iterations to a poor point
+    where the default guess took 30 (``benchmarks/warm_starts.py --vehicle delta_iii``)."""
     if method == "default":
-        return None
+        return None, None
     if method == "newton":
         from .engineering.newton import design_newton
         from .engineering.newton_payload import design_newton_max_payload
@@ -52,19 +57,25 @@ def warm_start_guess(problem, method: str):
         # are then those of the optimum's neighbourhood, not of the file's payload
         design = (design_newton_max_payload(problem) if problem.objective == "max-payload"
                   else design_newton(problem))
+        failed = None if design.converged else f"the Newton design did not converge ({design.message})"
     else:
         from .engineering.closed_loop import fly_closed_loop
         design = fly_closed_loop(problem)
-    if design.flight is None:
-        raise ProblemError("--warm-start", f"the {method} method produced no trajectory to start from")
-    return design.flight.to_guess()
+        failed = None if design.reached_orbit else "the thesis's closed-loop law did not reach orbit"
+    if design.flight is None and failed is None:
+        failed = f"the {method} method produced no trajectory"
+    if failed is not None:
+        return None, f"{failed}; solving from the default guess"
+    return design.flight.to_guess(), None
 
 
 def _cmd_solve(args) -> int:
     from .optimal.solve import solve
     from .plotting import save_result_plots
     problem = _load(args.problem)
-    guess = warm_start_guess(problem, args.warm_start)
+    guess, note = warm_start_guess(problem, args.warm_start)
+    if note:
+        print(f"warm start: {note}")
     result = solve(problem, transcription=args.transcription, intervals=args.intervals,
                    guess=guess, refine=not args.no_refine, verbose=args.verbose)
     print(result.summary_text())

@@ -34,14 +34,15 @@ def attempt(problem, method: str):
     from ascentopt.optimal.solve import solve
     t0 = time.perf_counter()
     try:
-        guess = warm_start_guess(problem, method)
-    except Exception as exc:                      # the engineering method itself failed
+        guess, note = warm_start_guess(problem, method)
+    except Exception as exc:                      # the engineering method does not apply
         return {"method": method, "success": False, "iterations": 0, "seconds": time.perf_counter() - t0,
-                "status": f"no warm start: {exc}"}
+                "status": f"no warm start: {exc}", "fallback": False}
     result = solve(problem, guess=guess)
+    # fallback: the method's design failed and the solve started from the default guess
     return {"method": method, "success": result.success, "iterations": result.iterations,
             "seconds": time.perf_counter() - t0, "status": result.status,
-            "objective": result.objective if result.success else None}
+            "objective": result.objective if result.success else None, "fallback": note is not None}
 
 
 def shipped(methods):
@@ -52,6 +53,8 @@ def shipped(methods):
         for method in methods:
             row = attempt(problem, method)
             objective = f"{row['objective']:.4f}" if row.get("objective") is not None else row["status"]
+            if row["fallback"]:
+                objective += " (the design failed: from the default guess)"
             print(f"{problem.name:<22}{method:<13}{'yes' if row['success'] else 'no':>4}{row['iterations']:>6}"
                   f"{row['seconds']:>9.2f}  {objective}", flush=True)
 
@@ -112,6 +115,7 @@ def sweep(points: int, workers: int, methods=("default", "newton"), yaw_steering
     print(f"\nsweep: {len(grid)} circular targets, {vehicle} vehicle, free azimuth "
           f"({'with' if yaw_steering else 'no'} yaw steering), {VEHICLES[vehicle]}")
     totals = {m: [0, []] for m in methods}
+    fallbacks = {m: 0 for m in methods}
     reachable_count = 0
     with ProcessPoolExecutor(workers) as pool:
         for altitude, inclination, rows, within in pool.map(sweep_point, grid):
@@ -119,15 +123,20 @@ def sweep(points: int, workers: int, methods=("default", "newton"), yaw_steering
             line = [f"{altitude:7.1f} km {inclination:5.1f} deg{'' if within else ' (beyond the vehicle)'}"]
             for row in rows:
                 totals[row["method"]][0] += row["success"]
+                fallbacks[row["method"]] += row["fallback"]
                 if row["success"]:
                     totals[row["method"]][1].append(row["iterations"])
-                line.append(f"{row['method']}: {'ok' if row['success'] else row['status']} ({row['iterations']} it)")
+                start = " from the default guess: the design failed" if row["fallback"] else ""
+                line.append(f"{row['method']}: {'ok' if row['success'] else row['status']} "
+                            f"({row['iterations']} it{start})")
             print("  " + "  ".join(line), flush=True)
     print(f"{reachable_count} of {len(grid)} targets are within the vehicle's reach (see reachable())")
     for method, (ok, iterations) in totals.items():
         median = np.median(iterations) if iterations else float("nan")
+        designs = "" if method == "default" else (f"; its design failed on {fallbacks[method]} "
+                                                  "targets, which then started from the default guess")
         print(f"{method}: {ok}/{len(grid)} succeeded, {ok}/{reachable_count} of the reachable "
-              f"({100 * ok / max(reachable_count, 1):.0f} %), median iterations {median:.0f}")
+              f"({100 * ok / max(reachable_count, 1):.0f} %), median iterations {median:.0f}{designs}")
 
 
 def main():

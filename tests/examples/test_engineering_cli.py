@@ -60,3 +60,16 @@ def test_solve_with_newton_warm_start(tmp_path):
     assert done.returncode == 0, done.stdout + done.stderr
     data = json.loads((tmp_path / "result.json").read_text())
     assert abs(data["final_mass_kg"] - 7529.712) < 0.01                # Betts 2010 Ex. 6.15
+
+
+def test_a_failed_engineering_design_is_not_a_warm_start():
+    # thesis Table 5.2: the 0.75 vehicle does not reach 400 km, so the Newton design does not
+    # converge; its last iterate is no trajectory to start from: the default guess is used, and
+    # the note says why
+    from ascentopt.cli import load_problem, warm_start_guess
+    guess, note = warm_start_guess(load_problem("problems/thesis_fraction_075.toml"), "newton")
+    assert guess is None
+    assert note.startswith("the Newton design did not converge (") and "short of the cut-off speed" in note
+    assert note.endswith("solving from the default guess")
+    guess, note = warm_start_guess(load_problem("problems/thesis_300km.toml"), "closed-loop")
+    assert guess is not None and note is None
