@@ -68,26 +68,37 @@ def sweep_data(vehicle: str) -> dict:
 
 
 def sweep_problem(altitude_km: float, inclination_deg: float, yaw_steering: bool = False,
-                  vehicle: str = "thesis_400km"):
+                  vehicle: str = "thesis_400km", rate_limit_deg_s: float | None = None):
     """``vehicle``'s mission aimed at a circular orbit, free launch azimuth, its objective of
-    VEHICLES; ``yaw_steering`` False: a planar ascent at the azimuth that reaches the inclination."""
+    VEHICLES; ``yaw_steering`` False: a planar ascent at the azimuth that reaches the inclination.
+    ``rate_limit_deg_s``: attitude-rate limits instead of the file's. Delta III's file leaves them
+    free (the default bound, 10 deg/s), as Betts does; to low orbits its fixed-duration burns give
+    more energy than the orbit needs and that optimum wastes it in somersaults at the bound, which
+    no mesh refinement resolves (777.8 km, 80.6 deg: still 930 m off after 10 refinements). With
+    2 deg/s that point solves in 30 iterations (the GTO optimum peaks at 0.58 deg/s), but four
+    others then end the same way, on arcs at the 2 deg/s limit."""
     from ascentopt import MissionProblem
     data = copy.deepcopy(sweep_data(vehicle))
     data["launch_site"].pop("azimuth_deg", None)
     data["launch_site"]["yaw_steering"] = yaw_steering
     data["target"] = {"kind": "circular", "altitude_km": altitude_km, "inclination_deg": inclination_deg}
     data["objective"] = {"kind": VEHICLES[vehicle]}
+    if rate_limit_deg_s is not None:
+        data.setdefault("path_limits", {}).update({"max_pitch_rate_deg_s": rate_limit_deg_s,
+                                                   "max_yaw_rate_deg_s": rate_limit_deg_s})
     # a failing point gives up after 400 iterations (per NLP round) to keep the sweep short
     data.setdefault("solver", {})["max_iterations"] = 400
     return MissionProblem.from_dict(data)
 
 
 def reachable(problem) -> bool:
-    """Whether the vehicle reaches the target at all: the easiest version of the point -- a planar
-    ascent at the launch azimuth of the target inclination (seed 001 eq. 15 with the rotating-Earth
-    correction), inclination left free -- solves. Targets it cannot reach are outside the
-    vehicle's envelope (the thesis 400 km vehicle: 26.7 kg to 1000 km due east, nothing at
-    1300 km), so their failure says nothing about the optimizer's robustness."""
+    """Whether the vehicle reaches the target at all: Ipopt converges on the easiest version of the
+    point -- a planar ascent at the launch azimuth of the target inclination (seed 001 eq. 15 with
+    the rotating-Earth correction), inclination left free -- whether or not the re-integration
+    then meets the mesh tolerance (an inaccurate optimum is still an ascent that reaches the
+    orbit). Targets it cannot reach are outside the vehicle's envelope (the thesis 400 km
+    vehicle: 26.7 kg to 1000 km due east, nothing at 1300 km), so their failure says nothing
+    about the optimizer's robustness."""
     import math
     from ascentopt.optimal.azimuth import planar_problem
     from ascentopt.optimal.solve import solve
@@ -95,25 +106,27 @@ def reachable(problem) -> bool:
     earth, site, target = problem.earth, problem.launch_site, problem.target
     speed = math.sqrt(earth.mu / target.perigee_radius)
     azimuth = launch_azimuth_rotating(target.inclination, site.latitude, speed, earth.rotation_rate, earth.radius)
-    return solve(planar_problem(problem, azimuth)).success
+    from ascentopt.optimal.solve import CONVERGED_STATUSES
+    return solve(planar_problem(problem, azimuth)).status in CONVERGED_STATUSES
 
 
 def sweep_point(args):
-    altitude, inclination, methods, yaw_steering, vehicle = args
-    problem = sweep_problem(altitude, inclination, yaw_steering, vehicle)
+    altitude, inclination, methods, yaw_steering, vehicle, rate_limit = args
+    problem = sweep_problem(altitude, inclination, yaw_steering, vehicle, rate_limit)
     rows = [attempt(problem, m) for m in methods]
     return altitude, inclination, rows, any(r["success"] for r in rows) or reachable(problem)
 
 
 def sweep(points: int, workers: int, methods=("default", "newton"), yaw_steering: bool = False,
-          vehicle: str = "thesis_400km"):
+          vehicle: str = "thesis_400km", rate_limit: float | None = None):
     altitudes = np.linspace(200.0, 1500.0, 10)
     latitude = round(sweep_data(vehicle)["launch_site"]["latitude_deg"], 1)
     inclinations = np.linspace(max(latitude, 22.5), 98.0, 5)
-    grid = [(float(a), float(i), methods, yaw_steering, vehicle)
+    grid = [(float(a), float(i), methods, yaw_steering, vehicle, rate_limit)
             for a in altitudes for i in inclinations][:points]
     print(f"\nsweep: {len(grid)} circular targets, {vehicle} vehicle, free azimuth "
-          f"({'with' if yaw_steering else 'no'} yaw steering), {VEHICLES[vehicle]}")
+          f"({'with' if yaw_steering else 'no'} yaw steering), {VEHICLES[vehicle]}"
+          + (f", attitude rates <= {rate_limit:g} deg/s" if rate_limit is not None else ""))
     totals = {m: [0, []] for m in methods}
     fallbacks = {m: 0 for m in methods}
     reachable_count = 0
@@ -147,6 +160,8 @@ def main():
     parser.add_argument("--skip-shipped", action="store_true", help="only the sweep")
     parser.add_argument("--vehicle", choices=sorted(VEHICLES), default="thesis_400km",
                         help="the vehicle of the sweep")
+    parser.add_argument("--rate-limit", type=float, default=None, metavar="DEG_S",
+                        help="pitch and yaw rate limits of the sweep missions (default: the file's)")
     parser.add_argument("--yaw-steering", action="store_true",
                         help="sweep with yaw steering (one NLP with the yaw free) instead of planar ascents")
     args = parser.parse_args()
@@ -159,7 +174,8 @@ def main():
     if not args.skip_shipped:
         shipped(methods)
     if args.sweep:
-        sweep(args.sweep, args.workers, tuple(args.sweep_methods.split(",")), args.yaw_steering, args.vehicle)
+        sweep(args.sweep, args.workers, tuple(args.sweep_methods.split(",")), args.yaw_steering, args.vehicle,
+              args.rate_limit)
 
 
 if __name__ == "__main__":

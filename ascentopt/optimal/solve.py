@@ -31,8 +31,8 @@ from .scaling import CanonicalUnits
 COARSE_INTERVALS = 10
 #: extra Ipopt options (name -> value), for experiments and benchmarks
 IPOPT_OVERRIDES: dict = {}
-#: Ipopt return statuses that count as a solution
-_SUCCESS = {"Solve_Succeeded", "Solved_To_Acceptable_Level"}
+#: Ipopt statuses of a converged NLP (an optimum on the mesh, whatever its re-integration says)
+CONVERGED_STATUSES = frozenset({"Solve_Succeeded", "Solved_To_Acceptable_Level"})
 
 
 def launch_geometry(problem):
@@ -230,7 +230,7 @@ class _Round:
 
     @property
     def converged(self) -> bool:
-        return self.status in _SUCCESS
+        return self.status in CONVERGED_STATUSES
 
     @property
     def nodes(self) -> int:
