@@ -208,7 +208,8 @@ def _refinement_rounds(problem, context, meshes, guess, progress, refine: bool, 
         if _accurate(accuracy, settings) or round_ == refinements:
             break
         errors = local_errors(scheme, current.phases)
-        meshes = [_refine(mesh, err, max(float(e.max()) for e in errors)) for mesh, err in zip(meshes, errors)]
+        worst = max(float(e.max()) for e in errors)
+        meshes = [_refine(mesh, err, worst, settings.mesh_tolerance) for mesh, err in zip(meshes, errors)]
         guess = trajectory_guess(current.phases, _payload(current.nlp, current.w), scheme)
         previous = current
     return _Run(current, accuracy, round_ + 1)
@@ -325,14 +326,24 @@ def _accurate(accuracy: dict, settings) -> bool:
             and accuracy["insertion_velocity_error_m_s"] <= settings.mesh_velocity_tolerance)
 
 
-#: intervals whose local error exceeds this share of the worst one are split
+#: intervals whose local error exceeds this share of the worst one are split ...
 _REFINE_SHARE = 0.25
+#: ... and so are those whose local error exceeds this share of the mission's mesh tolerance
+_REFINE_TOLERANCE_SHARE = 0.02
 
 
-def _refine(mesh: Mesh, errors: np.ndarray, worst: float) -> Mesh:
+def _refine(mesh: Mesh, errors: np.ndarray, worst: float, tolerance: float) -> Mesh:
     """Split in two every interval whose local re-integration error is within a factor 4 of
-    the worst interval of the whole ascent (Hermite-Simpson's error falls 16-fold per halving)."""
-    marked = [k for k, e in enumerate(errors) if e >= _REFINE_SHARE * worst]
+    the worst interval of the whole ascent (Hermite-Simpson's error falls 16-fold per halving),
+    or above 2 % of the mesh tolerance ``tolerance`` (m). The insertion error sums the local
+    errors of every interval, amplified by the flight after them: Delta III flown directly to
+    777.8 km at 80.6 deg had a worst local error of 16 m, many of 3 m, and still missed by 450 m
+    after six refinements of the worst few (17 m after four with both rules); four targets of
+    ``benchmarks/warm_starts.py --vehicle delta_iii --rate-limit 2`` that ended 7.6-51 m off
+    after four refinements now meet 10 m / 0.01 m/s. The shipped missions' local errors stay
+    below 0.8 m, where the first rule alone applies (their meshes are unchanged)."""
+    threshold = min(_REFINE_SHARE * worst, _REFINE_TOLERANCE_SHARE * tolerance)
+    marked = [k for k, e in enumerate(errors) if e >= threshold]
     return mesh.split(marked, 2) if marked else mesh
 
 
