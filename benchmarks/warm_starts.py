@@ -7,10 +7,11 @@ Per shipped mission: Ipopt iterations, seconds and outcome with the default gues
 each engineering warm start (Newton iterative design; the thesis's closed-loop law where it
 applies). Then a sweep of circular targets (altitudes 200-1500 km, inclinations from the launch
 latitude to 98 deg) with a free launch azimuth for the thesis's 400 km vehicle (Hsiao 2010 Table
-5.1, maximum payload) or, with ``--vehicle delta_iii``, for Betts's Delta III (maximum final mass,
-a vehicle that reaches every target of the sweep): success rate and iterations of the default
-guess and of the Newton warm start, over all targets and over those the vehicle can reach at all
-(see ``reachable``).
+5.1, maximum payload) or, with ``--vehicle delta_iii``, for Betts's Delta III (maximum final mass;
+it reaches all but 1500 km at 98 deg, flown directly without a coast): success rate and
+iterations of the default guess and of the Newton warm start, over all targets and over those the
+vehicle can reach at all (see ``reachable``). A warm start whose Newton design did not converge
+starts from the default guess (``ascentopt.cli.warm_start_guess``); the sweep counts those.
 The sweep flies planar ascents at the azimuth of each inclination (``yaw_steering = false``);
 ``--yaw-steering`` frees the yaw instead. Each sweep point is solved in a worker process.
 """
