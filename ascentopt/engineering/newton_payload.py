@@ -81,23 +81,3 @@ def design_newton_max_payload(problem, **options) -> NewtonResult:
     if best.propellant_margin_kg < 0 and current.propellant_margin_kg > best.propellant_margin_kg:
         best = current
     return finish(best)
-    previous, current = None, best
-    trial_payload = current.payload_kg + 0.5 * current.propellant_margin_kg
-    while len(search) < PAYLOAD_DESIGNS and abs(current.propellant_margin_kg) > PAYLOAD_MARGIN_TOLERANCE:
-        trial_payload = max(trial_payload, 0.0)
-        trial = design(trial_payload, current)
-        if not trial.converged:          # out of reach at that payload: back half-way
-            trial_payload = 0.5 * (trial_payload + current.payload_kg)
-            continue
-        previous, current = current, trial
-        if current.propellant_margin_kg >= 0 and (not best.propellant_margin_kg >= 0
-                                                  or current.payload_kg > best.payload_kg):
-            best = current
-        slope = ((current.propellant_margin_kg - previous.propellant_margin_kg)
-                 / (current.payload_kg - previous.payload_kg))
-        if not slope < 0:
-            break
-        trial_payload = current.payload_kg - current.propellant_margin_kg / slope
-    if best.propellant_margin_kg < 0 and current.propellant_margin_kg > best.propellant_margin_kg:
-        best = current
-    return finish(best)
