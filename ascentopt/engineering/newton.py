@@ -215,10 +215,11 @@ def design_newton(problem, *, payload_mass: float | None = None,
     a single upper burn at which rate_1 gives way to rate_2 [half its maximum duration].
 
     ``initial``: starting values by reported name (``azimuth_deg``, ``alpha_m_deg``,
-    ``pitch_rate_1_deg_s``, ``pitch_rate_2_deg_s``, ``coast_s``). Defaults: alpha_m from stage-1
-    flights at 0.25, 0.5, 1, 2, ... deg until theta_1k drops below theta_1k* (interpolated);
-    rates v*/r*, or, before a free coast, the one that halves the stage-1 cut-off pitch over the
-    burns before it, and the coast length that ignites at the apogee of the coasting arc.
+    ``pitch_rate_1_deg_s``, ``pitch_rate_2_deg_s``, ``coast_s``, ``insertion_true_anomaly_deg``).
+    Defaults: alpha_m from stage-1 flights at 0.25, 0.5, 1, 2, ... deg until theta_1k drops below
+    theta_1k* (interpolated); rates v*/r*, or, before a free coast, the one that halves the
+    stage-1 cut-off pitch over the burns before it; the coast length that ignites at the apogee of
+    the coasting arc; the insertion at perigee (true anomaly 0).
     ``tolerances`` overrides entries of :data:`TOLERANCES`. Never raises for mission reasons: an
     unreachable target gives ``converged=False`` and a message.
     """
