@@ -340,8 +340,9 @@ def _refine(mesh: Mesh, errors: np.ndarray, worst: float, tolerance: float) -> M
     777.8 km at 80.6 deg had a worst local error of 16 m, many of 3 m, and still missed by 450 m
     after six refinements of the worst few (17 m after four with both rules); four targets of
     ``benchmarks/warm_starts.py --vehicle delta_iii --rate-limit 2`` that ended 7.6-51 m off
-    after four refinements now meet 10 m / 0.01 m/s. The shipped missions' local errors stay
-    below 0.8 m, where the first rule alone applies (their meshes are unchanged)."""
+    after four refinements now meet 10 m / 0.01 m/s. With Hermite-Simpson the shipped missions'
+    local errors stay below 0.8 m, where the first rule alone applies (meshes unchanged); with
+    Radau thesis_300km takes one more round (47 -> 52 iterations, 254 -> 281 nodes)."""
     threshold = min(_REFINE_SHARE * worst, _REFINE_TOLERANCE_SHARE * tolerance)
     marked = [k for k, e in enumerate(errors) if e >= threshold]
     return mesh.split(marked, 2) if marked else mesh
