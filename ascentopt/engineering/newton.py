@@ -144,6 +144,8 @@ class NewtonResult:
     #: the designs of :func:`design_newton_max_payload`: [{"payload_kg", "converged",
     #: "propellant_margin_kg"}, ...] (empty for a single design)
     payload_search: list = field(default_factory=list)
+    #: the theta_1k* tried by :func:`design_newton`: [{"stage1_cutoff_fpa_deg", "converged"}, ...]
+    stage1_fpa_scan: list = field(default_factory=list)
 
     @property
     def unknown_values(self) -> dict:
@@ -160,6 +162,7 @@ class NewtonResult:
             "setup_simulations": self.history[0]["simulations"] if self.history else self.simulations,
             "run_seconds": self.run_seconds, "payload_kg": self.payload_kg,
             "propellant_margin_kg": self.propellant_margin_kg, "payload_search": self.payload_search,
+            "stage1_fpa_scan": self.stage1_fpa_scan,
             "unknowns": [_UNKNOWNS[k][0] for k in self.unknowns],
             "parameters": self.parameters, "targets": self.targets, "tolerances": self.tolerances,
             "residuals": self.residuals,
@@ -222,7 +225,55 @@ def design_newton(problem, *, payload_mass: float | None = None,
     the coasting arc; the insertion at perigee (true anomaly 0).
     ``tolerances`` overrides entries of :data:`TOLERANCES`. Never raises for mission reasons: an
     unreachable target gives ``converged=False`` and a message.
+
+    Without ``stage1_cutoff_fpa_deg``, a design that does not converge with the default theta_1k*
+    is tried again with theta_1k* 5, 10, 15 and 20 deg steeper, then 3 deg flatter (the paper's
+    theta_1k* is a designer's choice; the default fits low insertions): the first that converges
+    is returned, with every try in ``stage1_fpa_scan``. Delta III flown to a 633 km circular
+    orbit does not converge at the default 9.2 deg (the cut-off radius stays 6.4 km low) and does
+    at 14.2 deg.
     """
+    options = dict(payload_mass=payload_mass, t1_s=t1_s, t2_s=t2_s, t3_s=t3_s, a_per_s=a_per_s,
+                   final_pitch_rate_deg_s=final_pitch_rate_deg_s, rate_split_s=rate_split_s,
+                   initial=initial, azimuth_start=azimuth_start, max_iterations=max_iterations,
+                   tolerances=tolerances, verbose=verbose)
+    if stage1_cutoff_fpa_deg is not None:
+        return _design_once(problem, stage1_cutoff_fpa_deg=stage1_cutoff_fpa_deg, **options)
+    started = time.perf_counter()
+    try:
+        default = default_stage1_cutoff_fpa(problem)
+    except ValueError:          # a layout the program does not fit: the one design says why
+        return _design_once(problem, stage1_cutoff_fpa_deg=None, **options)
+    first = result = _design_once(problem, stage1_cutoff_fpa_deg=default, **options)
+    scan = [{"stage1_cutoff_fpa_deg": default, "converged": first.converged}]
+    for offset in STAGE1_FPA_OFFSETS:
+        if result.converged:
+            break
+        fpa = default + offset
+        if not STAGE1_FPA_RANGE[0] <= fpa <= STAGE1_FPA_RANGE[1]:
+            continue
+        result = _design_once(problem, stage1_cutoff_fpa_deg=fpa, **options)
+        scan.append({"stage1_cutoff_fpa_deg": fpa, "converged": result.converged})
+    if not result.converged:
+        result = first                    # the default's failure explains itself best
+    elif len(scan) > 1:
+        result.message += (f" with theta_1k* {result.targets['stage1_flight_path_angle_deg']:.1f} deg "
+                           f"(the default {default:.1f} deg did not converge)")
+    result.stage1_fpa_scan = scan
+    result.run_seconds = time.perf_counter() - started
+    return result
+
+
+#: theta_1k* tried, relative to the default (deg), when the default design does not converge
+STAGE1_FPA_OFFSETS = (5.0, 10.0, 15.0, 20.0, -3.0)
+#: ... within these bounds (deg)
+STAGE1_FPA_RANGE = (5.0, 45.0)
+
+
+def _design_once(problem, *, payload_mass, stage1_cutoff_fpa_deg, t1_s, t2_s, t3_s, a_per_s,
+                 final_pitch_rate_deg_s, rate_split_s, initial, azimuth_start, max_iterations,
+                 tolerances, verbose) -> NewtonResult:
+    """One Newton design with a given theta_1k* (see :func:`design_newton`)."""
     started = time.perf_counter()
     payload = problem.vehicle.payload_mass if payload_mass is None else float(payload_mass)
     design = _Design(problem, payload, dict(TOLERANCES, **(tolerances or {})))

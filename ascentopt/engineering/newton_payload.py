@@ -32,8 +32,13 @@ def design_newton_max_payload(problem, **options) -> NewtonResult:
     search: list[dict] = []
 
     def design(payload: float, start: NewtonResult | None):
-        initial = start.unknown_values if start is not None else None
-        result = design_newton(problem, payload_mass=payload, initial=initial, **options)
+        initial = fpa = None
+        if start is not None:     # its unknowns and its theta_1k* (which may come from a scan)
+            initial = start.unknown_values
+            fpa = start.targets["stage1_flight_path_angle_deg"]
+        result = design_newton(problem, payload_mass=payload, initial=initial,
+                               stage1_cutoff_fpa_deg=options.get("stage1_cutoff_fpa_deg", fpa),
+                               **{k: v for k, v in options.items() if k != "stage1_cutoff_fpa_deg"})
         margin = propellant_margin(problem, result.flight) if result.flight is not None else None
         result.propellant_margin_kg = margin
         search.append({"payload_kg": payload, "converged": result.converged, "propellant_margin_kg": margin})

@@ -175,3 +175,25 @@ def test_report_files(tmp_path):
     assert len(data["history"]) == result.iterations + 1
     assert data["parameters"]["stage1_cutoff_fpa_target_deg"] == pytest.approx(26.5)
     assert (tmp_path / "newton.png").stat().st_size > 10_000
+
+
+def test_a_steeper_stage_1_is_tried_when_the_default_does_not_converge():
+    # Delta III flown directly to a 633.3 km circular orbit at 45.9 deg: with the default
+    # theta_1k* (9.2 deg, fitted to low insertions) the cut-off radius stays 6.4 km low after 8
+    # iterations; 5 deg steeper converges (the Table-1 accuracies, checked on the flight)
+    from ascentopt.studies.common import circular_target
+    problem = circular_target(load("delta_iii"), 633.3e3, math.radians(45.9))
+    result = design_newton(problem)
+    assert result.converged, result.message
+    scan = result.stage1_fpa_scan
+    assert [s["converged"] for s in scan] == [False, True]
+    assert scan[1]["stage1_cutoff_fpa_deg"] == pytest.approx(scan[0]["stage1_cutoff_fpa_deg"] + 5.0)
+    assert result.targets["stage1_flight_path_angle_deg"] == pytest.approx(scan[1]["stage1_cutoff_fpa_deg"])
+    assert "did not converge" in result.message
+    ins = result.insertion
+    assert ins.altitude == pytest.approx(633.3e3, abs=TOLERANCES["radius_m"])
+    assert math.degrees(ins.inclination) == pytest.approx(45.9, abs=TOLERANCES["inclination_deg"])
+    assert abs(math.degrees(ins.flight_path_angle)) < TOLERANCES["flight_path_angle_deg"]
+    # a given theta_1k* is flown as given: no scan
+    fixed = design_newton(problem, stage1_cutoff_fpa_deg=scan[0]["stage1_cutoff_fpa_deg"])
+    assert not fixed.converged and fixed.stage1_fpa_scan == []
