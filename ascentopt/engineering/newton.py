@@ -445,14 +445,16 @@ class _Design:
     # -- evaluation --------------------------------------------------------------------------
     def values_of(self, given: dict) -> dict:
         values = {"azimuth": self.settings.azimuth, **given}
-        if "anomaly" in given:
-            values["cutoff_speed"] = injection_target(self.problem, given["anomaly"])[1]
+        if "anomaly" in given:     # the point of the target ellipse, and its speed as the cut-off
+            values["injection_target"] = injection_target(self.problem, given["anomaly"])
+            values["cutoff_speed"] = values["injection_target"][1]
         return values
 
     def injection_targets(self, values: dict) -> tuple[float, float, float]:
-        """(r*, v*, theta*) for the unknowns ``values``: fixed, or moved along the target ellipse."""
-        if "anomaly" in values:
-            return injection_target(self.problem, values["anomaly"])
+        """(r*, v*, theta*) for ``values`` (of :meth:`values_of`): fixed, or moved along the
+        target ellipse."""
+        if "injection_target" in values:
+            return values["injection_target"]
         t = self.targets
         return t["radius_m"], t["speed_m_s"], t["flight_path_angle_deg"] * _DEG
 

@@ -8,10 +8,11 @@ default guess solves reliably), the next step warm-started from the previous opt
 the pad's vertical -- with central gravity a turned trajectory is again a trajectory, but for the
 Earth's rotation, so Ipopt starts next to the new optimum -- on the previous final meshes.
 
-Why not one NLP with the yaw free: with the thesis vehicle's q-alpha limit, the yaw-steering ascent
-fails from the default guess on most targets of the sweep in benchmarks/warm_starts.py (Ipopt creeps
-with a large Hessian regularisation; without the q-alpha limit it converges), while the planar
-ascent converges. The planar optimum is also what the engineering methods fly.
+Why a planar ascent when one NLP with the yaw free carries at least as much: the planar optimum is
+what a constant-azimuth program (the engineering methods, a flight computer without yaw steering)
+flies. Both solve every reachable target of the thesis-vehicle sweep in benchmarks/warm_starts.py
+(with and without ``--yaw-steering``, q-alpha limit on); an earlier version of the yaw-steering NLP
+did not, which is why this module was first written.
 """
 
 from __future__ import annotations
@@ -86,7 +87,7 @@ def solve_planar_for_inclination(problem, solve, guess=None, **options):
     inclination (see the module docstring). ``solve`` is :func:`ascentopt.optimal.solve.solve`,
     ``options`` its keyword options. Returns its :class:`AscentResult` with ``launch_azimuth`` set,
     the iterations and seconds of every step, and a message that names the azimuth."""
-    from .solve import launch_geometry
+    from .solve import CONVERGED_STATUSES, launch_geometry
     earth, target, site = problem.earth, problem.target, problem.launch_site
     wanted = target.inclination
     speed = math.sqrt(earth.mu * (2 / target.perigee_radius - 1 / target.semi_major_axis))
@@ -109,7 +110,8 @@ def solve_planar_for_inclination(problem, solve, guess=None, **options):
             # near the lowest reachable inclination the inclination hardly moves with the azimuth
             # and a secant step can land where the ascent does not solve: halve it
             tried = azimuth + step
-            following = _step(problem, result, azimuth, tried, solve, launch_geometry, fixed_mesh)
+            following = _step(problem, result, azimuth, tried, solve, launch_geometry, fixed_mesh,
+                              CONVERGED_STATUSES)
             steps.append(following)
             if following.success:
                 break
@@ -130,13 +132,13 @@ def solve_planar_for_inclination(problem, solve, guess=None, **options):
                    f"{math.degrees(result.insertion.inclination):.6f} deg, target {math.degrees(wanted):.6f} deg")
 
 
-def _step(problem, result, old_azimuth, new_azimuth, solve, launch_geometry, options):
+def _step(problem, result, old_azimuth, new_azimuth, solve, launch_geometry, options, converged_statuses):
     old_frame, _ = launch_geometry(planar_problem(problem, old_azimuth))
     new_frame, _ = launch_geometry(planar_problem(problem, new_azimuth))
     guess = turned_guess(result, old_frame, new_frame)
     meshes = [phase.mesh for phase in result.raw["phases"]]
     following = solve(planar_problem(problem, new_azimuth), guess=guess, meshes=meshes, **options)
-    if following.status in ("Solve_Succeeded", "Solved_To_Acceptable_Level") and not following.success:
+    if following.status in converged_statuses and not following.success:
         # converged but no longer accurate on the old meshes: refine from there
         following = solve(planar_problem(problem, new_azimuth), guess=turned_guess(following, new_frame, new_frame),
                           meshes=[phase.mesh for phase in following.raw["phases"]], **dict(options, refine=True))

@@ -157,7 +157,6 @@ def _warm_up(problem, context, meshes, guess, progress) -> "_Round | None":
     on that easy problem in a few dozen iterations; its solution (returned, None if it failed)
     starts the real one."""
     dynamics, scheme, units, launch_state, symbolic, verbose, _ = context
-    # returns the warm-up round (None: none was needed, or it failed)
     relaxed = problem
     if _has_attitude_limits(problem):
         relaxed = replace(problem, path=replace(problem.path, max_alpha=None, max_q_alpha=None))
