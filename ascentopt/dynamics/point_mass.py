@@ -35,6 +35,7 @@ import casadi as ca
 import numpy as np
 
 from ..frames import body_axis_from_pitch_yaw
+from ..models.atmosphere import air_properties
 
 STATE_NAMES = ("x", "y", "z", "vx", "vy", "vz", "mass", "pitch", "yaw")
 STATE_UNITS = ("m", "m", "m", "m/s", "m/s", "m/s", "kg", "rad", "rad")
@@ -109,8 +110,8 @@ class PointMassDynamics:
         x_perp = x_b - cos_alpha * v_hat                   # part of x_b normal to the airflow
         sin_alpha = ca.sqrt(ca.dot(x_perp, x_perp) + _SIN_ALPHA_EPSILON ** 2)
         alpha = ca.atan2(sin_alpha, cos_alpha)
-        density = self.atmosphere.density(altitude)
-        mach = air_speed / self.atmosphere.speed_of_sound(altitude)
+        density, pressure, speed_of_sound = air_properties(self.atmosphere, altitude)
+        mach = air_speed / speed_of_sound
         q = 0.5 * density * air_speed ** 2
         axial, normal, _ = self.aero.coefficients(mach, alpha, propulsion.burning)
         drag_coefficient = axial * cos_alpha + normal * sin_alpha
@@ -119,7 +120,7 @@ class PointMassDynamics:
                                                 + lift_coefficient * x_perp / sin_alpha)
         throttle = control[2]
         thrust = (throttle * propulsion.vacuum_thrust
-                  - propulsion.exit_area * self.atmosphere.pressure(altitude)) if propulsion.burning else 0
+                  - propulsion.exit_area * pressure) if propulsion.burning else 0
         return FlightConditions(altitude, air_velocity, air_speed, mach, q, alpha, thrust, aero_force, x_b)
 
     def derivatives(self, state, control, propulsion: Propulsion):

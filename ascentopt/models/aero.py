@@ -395,15 +395,15 @@ class AeroTable:
         self._interpolant = casadi.interpolant(
             f"{safe_name}_spline", "bspline", [full_mach, full_alpha], data)
         self._alpha_fit_columns = (float(before_edge), float(edge))
-        # The last two alpha columns as 1-D splines over Mach: on a grid line the tensor-product
-        # interpolant *is* the 1-D interpolant of that line's data, and 1-D calls are far cheaper
-        # to differentiate than 2-D ones (they are evaluated at every collocation point).
+        # The last two alpha columns as one 1-D spline over Mach (eight outputs: four before the
+        # edge, four at it): on a grid line the tensor-product interpolant *is* the 1-D
+        # interpolant of that line's data, and a 1-D call is far cheaper to differentiate than a
+        # 2-D one. One call, not two: CasADi differentiates every call direction by direction.
         index_before = int(np.argmin(np.abs(full_alpha - before_edge)))
         index_edge = int(np.argmin(np.abs(full_alpha - edge)))
-        self._edge_interpolants = tuple(
-            casadi.interpolant(f"{safe_name}_column_{k}", "bspline", [full_mach],
-                               np.stack([t[:, k_index] for t in tables], axis=-1).reshape(-1))
-            for k, k_index in (("before", index_before), ("edge", index_edge)))
+        columns = [t[:, k_index] for k_index in (index_before, index_edge) for t in tables]
+        self._edge_interpolant = casadi.interpolant(
+            f"{safe_name}_edge_columns", "bspline", [full_mach], np.stack(columns, axis=-1).reshape(-1))
 
         mach_symbol = casadi.SX.sym("mach")
         alpha_symbol = casadi.SX.sym("alpha")
@@ -425,7 +425,8 @@ class AeroTable:
         # The table is mirrored to negative alpha before fitting, so the spline is even (C_A)
         # or odd (C_N, C_m) already; no second evaluation at -alpha is needed.
         plus = table(s)
-        before, at_edge = (f(clamped_mach) for f in self._edge_interpolants)
+        columns = self._edge_interpolant(clamped_mach)
+        before, at_edge = columns[0:4], columns[4:8]
 
         def odd(index):
             a_coef = self._odd_fit[0, 0] * before[index] + self._odd_fit[0, 1] * at_edge[index]

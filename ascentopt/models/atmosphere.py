@@ -654,6 +654,16 @@ class Atmosphere(Protocol):
 _CASADI_TYPES = (ca.SX, ca.MX, ca.DM)
 
 
+def air_properties(atmosphere, altitude):
+    """(density, pressure, speed of sound) of ``atmosphere`` at ``altitude``: what the dynamics
+    need at one point, from the model's own ``air_properties`` when it has one (SmoothUS76
+    evaluates one spline for all three), else from its three methods."""
+    combined = getattr(atmosphere, "air_properties", None)
+    if combined is not None:
+        return combined(altitude)
+    return atmosphere.density(altitude), atmosphere.pressure(altitude), atmosphere.speed_of_sound(altitude)
+
+
 def _apply(expression, altitude):
     """Evaluate ``expression(h)`` (CasADi ops, elementwise) on any supported altitude type.
 
@@ -705,9 +715,17 @@ def _build_grid() -> np.ndarray:
     return np.concatenate(pieces)
 
 
+#: the quantities SmoothUS76 interpolates, in the order of its one spline's outputs
+_SMOOTH_US76_QUANTITIES = ("log_density", "log_pressure", "temperature", "speed_of_sound")
+
+
 @functools.lru_cache(maxsize=1)
 def _smooth_us76_model():
-    """Build the four CasADi functions of SmoothUS76 once (module-level cache)."""
+    """Build the CasADi functions of SmoothUS76 once (module-level cache): ``"state"`` maps an
+    altitude to all four quantities through *one* four-output B-spline, and each quantity has
+    its own function too. One spline call per collocation point instead of three: CasADi
+    differentiates a call direction by direction, so every call costs again in each Jacobian
+    and Hessian evaluation (``benchmarks/solve_times.py``)."""
     grid = _build_grid()
     state = us76(grid)
     fitted = {
@@ -716,24 +734,32 @@ def _smooth_us76_model():
         "temperature": state.temperature,
         "speed_of_sound": state.speed_of_sound,
     }
+    # CasADi layout: for each grid point the outputs in a row
+    data = np.column_stack([fitted[name] for name in _SMOOTH_US76_QUANTITIES]).reshape(-1)
+    spline = ca.interpolant("us76_bspline", "bspline", [grid], data)
     h = ca.SX.sym("altitude")
+    values = spline(h)
+    slopes = ca.Function("slopes", [h], [ca.jacobian(values, h)])
+    inside = 1e-6   # m: evaluate the end slopes just inside the grid
+    low, high = grid[0], grid[-1]
+    low_values, high_values = (np.asarray(spline(x), float).ravel() for x in (low, high))
+    low_slopes = np.asarray(slopes(low + inside), float).ravel()
+    high_slopes = np.asarray(slopes(high - inside), float).ravel()
     functions = {}
-    for name, values in fitted.items():
-        spline = ca.interpolant(f"us76_{name}_bspline", "bspline", [grid], values)
-        # casadi's B-spline is zero outside its grid, so continue it linearly with the end
-        # slopes: C1 at the grid ends, finite and monotone for optimizer iterates beyond them.
-        slope = ca.Function("slope", [h], [ca.jacobian(spline(h), h)])
-        inside = 1e-6   # m: evaluate the end slopes just inside the grid
-        low, high = grid[0], grid[-1]
-        low_value, high_value = float(spline(low)), float(spline(high))
-        low_slope, high_slope = float(slope(low + inside)), float(slope(high - inside))
+    expressions = []
+    for i, name in enumerate(_SMOOTH_US76_QUANTITIES):
+        high_slope = high_slopes[i]
         if name == "log_density":
             # Must keep decreasing above 1000 km whatever the end slope of the fit.
             high_slope = min(high_slope, -1e-6)
+        # casadi's B-spline is zero outside its grid, so continue it linearly with the end
+        # slopes: C1 at the grid ends, finite and monotone for optimizer iterates beyond them.
         expression = ca.if_else(
-            h > high, high_value + high_slope * (h - high),
-            ca.if_else(h < low, low_value + low_slope * (h - low), spline(h)))
+            h > high, high_values[i] + high_slope * (h - high),
+            ca.if_else(h < low, low_values[i] + low_slopes[i] * (h - low), values[i]))
+        expressions.append(expression)
         functions[name] = ca.Function(f"us76_{name}", [h], [expression])
+    functions["state"] = ca.Function("us76_state", [h], [ca.vertcat(*expressions)])
     functions["grid"] = grid
     return functions
 
@@ -797,6 +823,13 @@ class SmoothUS76:
     def speed_of_sound(self, altitude):
         """Speed of sound, m/s (above 86 km: from kinetic temperature, gamma = 1.4, M0)."""
         return _call(self._functions["speed_of_sound"], altitude)
+
+    def air_properties(self, altitude):
+        """(density, pressure, speed of sound) from one spline evaluation (see :func:`air_properties`)."""
+        if not isinstance(altitude, (ca.SX, ca.MX)) or altitude.numel() != 1:
+            return self.density(altitude), self.pressure(altitude), self.speed_of_sound(altitude)
+        log_density, log_pressure, _, speed_of_sound = ca.vertsplit(self._functions["state"](altitude))
+        return ca.exp(log_density), ca.exp(log_pressure), speed_of_sound
 
     def temperature(self, altitude):
         """Kinetic temperature, K."""

@@ -21,6 +21,7 @@ the flag the NLP is built exactly as before.
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass, field
 
@@ -30,6 +31,7 @@ import numpy as np
 from ..dynamics.point_mass import N_CONTROLS, N_STATES, PointMassDynamics, Propulsion
 from ..orbit import apsides_residuals, circular_orbit_residuals, orbit_target_residuals
 from ..transcription import Mesh, Transcription
+from .derivatives import PointCall
 from .scaling import CanonicalUnits
 
 #: default attitude-rate box when the mission sets no limit (rad/s): far above what an ascent
@@ -143,6 +145,9 @@ class AscentNLP:
     offsets: dict = field(default_factory=dict)
     #: sensitivity parameters (``sensitivities=True``): constraint label -> SensitivityParameter
     parameters: dict = field(default_factory=dict)
+    #: per phase, the mapped point-function call (:class:`ascentopt.optimal.derivatives.PointCall`);
+    #: None when a call's inputs are not plain states and controls (sensitivity parameters)
+    point_calls: list | None = None
 
     @property
     def n_variables(self) -> int:
@@ -201,6 +206,13 @@ def scaled_point_function(dynamics: PointMassDynamics, propulsion: Propulsion,
                        ["x", "u"], point.name_out())
 
 
+@functools.lru_cache(maxsize=32)
+def _point_function(dynamics, propulsion, units, state_scale: tuple) -> ca.Function:
+    """scaled_point_function, one object per phase setting across the mesh rounds of a solve (so
+    the derivative functions built from it are built once)."""
+    return scaled_point_function(dynamics, propulsion, units, np.asarray(state_scale))
+
+
 def build_nlp(problem, dynamics: PointMassDynamics, transcription: Transcription,
               meshes: list[Mesh], units: CanonicalUnits, launch_state: tuple,
               symbolic: str = "MX", sensitivities: bool = False) -> AscentNLP:
@@ -239,6 +251,7 @@ def build_nlp(problem, dynamics: PointMassDynamics, transcription: Transcription
     planar = site.azimuth is not None
 
     blocks: list[PhaseBlock] = []
+    calls: list | None = []
     start_time = 0.0
     elapsed = 0.0            # real time: start_time unless sensitivity factors dilate a burn
     burned_by_element: dict[str, object] = {}
@@ -284,7 +297,7 @@ def build_nlp(problem, dynamics: PointMassDynamics, transcription: Transcription
         else:
             duration = V.add(f"duration[{p}]", (1, 1), phase.min_duration / T, phase.max_duration / T)[0]
 
-        point = scaled_point_function(dynamics, propulsion, units, state_scale)
+        point = _point_function(dynamics, propulsion, units, tuple(state_scale))
         solo = phase.burning[0] if len(phase.burning) == 1 else None
         if (("thrust", solo) in scale):
             # thrust x k_T, mass flow x k_T / k_I: the point function's throttle carries k_T (thrust
@@ -295,10 +308,13 @@ def build_nlp(problem, dynamics: PointMassDynamics, transcription: Transcription
             F = values[0]
             F = ca.vertcat(F[0:6, :], F[6, :] / k_isp, F[7:, :]) * (k_isp / k_thrust)
             real_duration = duration * k_isp / k_thrust
+            calls = None
         else:
             values = point.map(n)(X, U)
             F = values[0]
             real_duration = duration
+            if calls is not None:
+                calls.append((p, point, values, n))
         outputs = dict(zip(point.name_out()[1:], values[1:]))
         G.add(f"equations of motion in phase '{phase.name}'", ca.vertcat(*transcription.defects(X, U, F, mesh, duration)))
         for i, j in transcription.free_point_ties(mesh):
@@ -383,6 +399,9 @@ def build_nlp(problem, dynamics: PointMassDynamics, transcription: Transcription
     nlp = AscentNLP(problem, transcription, units, dynamics, blocks, V, G, objective, payload)
     nlp.offsets = V.offsets()
     nlp.parameters = parameters
+    if calls is not None:
+        nlp.point_calls = [PointCall(point, values, nlp.offsets[f"states[{p}]"][0],
+                                     nlp.offsets[f"controls[{p}]"][0], n) for p, point, values, n in calls]
     return nlp
 
 

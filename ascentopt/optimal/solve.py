@@ -21,6 +21,7 @@ from ..orbit import launch_azimuth
 from ..results import AscentResult, PhaseResult, make_insertion
 from ..transcription import Mesh, make_transcription
 from .azimuth import solve_planar_for_inclination, steers_without_yaw
+from .derivatives import structured_derivatives
 from .guess import PhaseTrajectory, TrajectoryGuess, default_guess, guess_to_vector
 from .multipliers import transfer_multipliers
 from .nlp import build_nlp
@@ -31,6 +32,9 @@ from .scaling import CanonicalUnits
 COARSE_INTERVALS = 10
 #: extra Ipopt options (name -> value), for experiments and benchmarks
 IPOPT_OVERRIDES: dict = {}
+#: derivatives assembled from per-point pieces (:mod:`ascentopt.optimal.derivatives`) instead
+#: of CasADi's AD of the whole NLP graph; False only to compare the two (benchmarks/solve_times.py)
+STRUCTURED_DERIVATIVES = True
 #: Ipopt statuses of a converged NLP (an optimum on the mesh, whatever its re-integration says)
 CONVERGED_STATUSES = frozenset({"Solve_Succeeded", "Solved_To_Acceptable_Level"})
 
@@ -316,6 +320,8 @@ def _make_solver(nlp, settings, verbose, start_options: dict):
     }
     options.update(start_options)
     options.update(IPOPT_OVERRIDES)
+    if STRUCTURED_DERIVATIVES:
+        options.update(structured_derivatives(nlp) or {})
     problem = {"x": nlp.variables.vector, "f": nlp.objective, "g": ca.vertcat(*nlp.constraints.exprs)}
     return ca.nlpsol("ascent", "ipopt", problem, options)
 

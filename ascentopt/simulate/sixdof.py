@@ -74,6 +74,7 @@ from ..frames import (body_axis_from_pitch_yaw, enu_basis_from_position, matrix_
                       pitch_yaw_from_body_axis, quaternion_from_matrix)
 from ..models.aero import (GENERIC_LENGTH, GENERIC_TABLE_NAME, aerodynamic_angles,
                            aerodynamic_forces_body, aerodynamic_moments_body)
+from ..models.atmosphere import air_properties
 from ..models.propulsion import Engine, gimballed_thrust_body
 from ..models.vehicle import mass_properties
 from ..optimal.solve import launch_geometry
@@ -314,9 +315,9 @@ class _Model:
         air = self.earth.air_relative_velocity(r, v) - self._wind(r, altitude, p, P)
         air_body = ca.mtimes(body_from_eci, air)
         alpha, phi, speed = aerodynamic_angles(air_body[0], air_body[1], air_body[2])
-        pressure = self.atmosphere.pressure(altitude)
-        mach = speed / self.atmosphere.speed_of_sound(altitude)
-        dynamic_pressure = 0.5 * self.atmosphere.density(altitude) * speed ** 2
+        density, pressure, speed_of_sound = air_properties(self.atmosphere, altitude)
+        mach = speed / speed_of_sound
+        dynamic_pressure = 0.5 * density * speed ** 2
         axial, normal, moment = self.aero.coefficients(mach, alpha, U.thrusting)
         normal, moment = normal * P.normal_scale, moment * P.normal_scale
         force = ca.vertcat(*aerodynamic_forces_body(dynamic_pressure, axial * P.axial_scale, normal,
