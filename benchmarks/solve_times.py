@@ -7,7 +7,8 @@ Prints, per mission: load, build (graph + Ipopt set-up) and solve seconds, Ipopt
 objective, node count; the same Delta III solve with the NLP graph built in MX (mapped per-point
 dynamics, the default) and in SX (everything inlined), side by side with their ratio; and the
 solve time of Delta III on meshes from about 100 to 3200 nodes with the fitted exponent of
-time ~ nodes^p. Timings on a shared machine are noisy: compare within one run.
+time ~ nodes^p; and Delta III and thesis_300km with the NLP derivatives assembled from per-point
+pieces (the default) against CasADi's AD of the whole graph. Timings on a shared machine are noisy: compare within one run.
 """
 
 from __future__ import annotations
@@ -19,6 +20,7 @@ from pathlib import Path
 import numpy as np
 
 import ascentopt
+from ascentopt.optimal import solve as solve_module
 from ascentopt.optimal.solve import solve
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -58,6 +60,29 @@ def graph_comparison() -> None:
           f"time per iteration {(sx[1] / sx[3]) / (mx[1] / mx[3]):.2f}")
 
 
+def derivative_comparison() -> None:
+    """The same solves with the NLP derivatives assembled from per-point pieces (the default,
+    :mod:`ascentopt.optimal.derivatives`) and with CasADi's AD of the whole NLP graph."""
+    print("\nNLP derivatives: structured (per-point pieces) versus CasADi AD of the whole graph")
+    print(f"{'mission':<16}{'derivatives':<13}{'build s':>9}{'solve s':>9}{'total s':>9}{'iter':>6}"
+          f"{'s/iter':>9}  objective")
+    for name in ("delta_iii", "thesis_300km"):
+        rows = {}
+        for structured in (True, False):
+            solve_module.STRUCTURED_DERIVATIVES = structured
+            try:
+                problem, r, _, total = timed_solve(ROOT / "problems" / f"{name}.toml")
+            finally:
+                solve_module.STRUCTURED_DERIVATIVES = True
+            label = "structured" if structured else "casadi AD"
+            rows[label] = (r.build_seconds, r.solve_seconds, total, r.solve_seconds / max(r.iterations, 1))
+            print(f"{name:<16}{label:<13}{r.build_seconds:>9.3f}{r.solve_seconds:>9.3f}{total:>9.3f}"
+                  f"{r.iterations:>6}{rows[label][3]:>9.4f}  {r.objective:.4f}")
+        new, old = rows["structured"], rows["casadi AD"]
+        print(f"{'':<16}{'ratio AD/str':<13}{old[0] / new[0]:>9.2f}{old[1] / new[1]:>9.2f}{old[2] / new[2]:>9.2f}"
+              f"{'':>6}{old[3] / new[3]:>9.2f}")
+
+
 def node_scaling(intervals: list[int]) -> None:
     print("\nDelta III node scaling (Hermite-Simpson, no refinement)")
     print(f"{'intervals/phase':>16}{'nodes':>8}{'build s':>9}{'solve s':>9}{'iter':>6}{'s/iter':>9}  final mass kg")
@@ -82,6 +107,7 @@ def main() -> None:
     if not args.skip_missions:
         missions("hermite-simpson")
         missions("radau")
+    derivative_comparison()
     graph_comparison()
     node_scaling([12, 50, 100] if args.quick else [12, 25, 50, 100, 200, 400])
 

@@ -56,6 +56,7 @@ import casadi
 import numpy as np
 
 from ascentopt.errors import ModelError
+from ascentopt.models.splines import call_spline, recording
 
 __all__ = [
     "AerodynamicModel",
@@ -420,12 +421,12 @@ class AeroTable:
         s = _soft_clamp(alpha, -limit, width, limit, width)
 
         def table(angle):
-            return self._interpolant(casadi.vertcat(clamped_mach, angle))
+            return call_spline(self._interpolant, casadi.vertcat(clamped_mach, angle))
 
         # The table is mirrored to negative alpha before fitting, so the spline is even (C_A)
         # or odd (C_N, C_m) already; no second evaluation at -alpha is needed.
         plus = table(s)
-        columns = self._edge_interpolant(clamped_mach)
+        columns = call_spline(self._edge_interpolant, clamped_mach)
         before, at_edge = columns[0:4], columns[4:8]
 
         def odd(index):
@@ -546,8 +547,11 @@ class AeroTable:
         Floats give floats, numpy arrays give arrays (broadcast), CasADi symbols give
         expressions (one call node per coefficient set; ``SX`` inputs are inlined).
         """
-        axial_on, axial_off, normal, moment = _call_function_elementwise(
-            self._function, mach, total_alpha)
+        if recording() and isinstance(mach, casadi.SX) and mach.numel() == 1:
+            axial_on, axial_off, normal, moment = self._expressions(mach, total_alpha)
+        else:
+            axial_on, axial_off, normal, moment = _call_function_elementwise(
+                self._function, mach, total_alpha)
         return _select_axial(axial_on, axial_off, thrusting), normal, moment
 
     @property

@@ -68,6 +68,7 @@ import numpy as np
 
 from ..constants import G0, US76_GAMMA, US76_GAS_CONSTANT, US76_SEA_LEVEL_MOLAR_MASS
 from ..errors import ModelError
+from .splines import call_spline, recording
 
 __all__ = [
     "ATMOSPHERE_KINDS",
@@ -738,30 +739,35 @@ def _smooth_us76_model():
     data = np.column_stack([fitted[name] for name in _SMOOTH_US76_QUANTITIES]).reshape(-1)
     spline = ca.interpolant("us76_bspline", "bspline", [grid], data)
     h = ca.SX.sym("altitude")
-    values = spline(h)
-    slopes = ca.Function("slopes", [h], [ca.jacobian(values, h)])
+    slopes = ca.Function("slopes", [h], [ca.jacobian(spline(h), h)])
     inside = 1e-6   # m: evaluate the end slopes just inside the grid
     low, high = grid[0], grid[-1]
-    low_values, high_values = (np.asarray(spline(x), float).ravel() for x in (low, high))
-    low_slopes = np.asarray(slopes(low + inside), float).ravel()
     high_slopes = np.asarray(slopes(high - inside), float).ravel()
-    functions = {}
-    expressions = []
-    for i, name in enumerate(_SMOOTH_US76_QUANTITIES):
-        high_slope = high_slopes[i]
-        if name == "log_density":
-            # Must keep decreasing above 1000 km whatever the end slope of the fit.
-            high_slope = min(high_slope, -1e-6)
-        # casadi's B-spline is zero outside its grid, so continue it linearly with the end
-        # slopes: C1 at the grid ends, finite and monotone for optimizer iterates beyond them.
-        expression = ca.if_else(
-            h > high, high_values[i] + high_slope * (h - high),
-            ca.if_else(h < low, low_values[i] + low_slopes[i] * (h - low), values[i]))
-        expressions.append(expression)
-        functions[name] = ca.Function(f"us76_{name}", [h], [expression])
+    # Must keep decreasing above 1000 km whatever the end slope of the fit.
+    high_slopes[0] = min(high_slopes[0], -1e-6)
+    ends = {"low": low, "high": high,
+            "low_values": np.asarray(spline(low), float).ravel(),
+            "high_values": np.asarray(spline(high), float).ravel(),
+            "low_slopes": np.asarray(slopes(low + inside), float).ravel(), "high_slopes": high_slopes}
+    expressions = _continued(spline(h), h, ends)
+    functions = {name: ca.Function(f"us76_{name}", [h], [expression])
+                 for name, expression in zip(_SMOOTH_US76_QUANTITIES, expressions)}
     functions["state"] = ca.Function("us76_state", [h], [ca.vertcat(*expressions)])
+    functions["spline"] = spline
+    functions["ends"] = ends
     functions["grid"] = grid
     return functions
+
+
+def _continued(values, h, ends) -> list:
+    """The spline outputs ``values`` at altitude ``h``, continued linearly beyond the grid.
+    casadi's B-spline is zero outside its grid, so continue it with the end values and slopes:
+    C1 at the grid ends, finite and monotone for optimizer iterates beyond them."""
+    low, high = ends["low"], ends["high"]
+    return [ca.if_else(h > high, ends["high_values"][i] + ends["high_slopes"][i] * (h - high),
+                       ca.if_else(h < low, ends["low_values"][i] + ends["low_slopes"][i] * (h - low),
+                                  values[i]))
+            for i in range(len(_SMOOTH_US76_QUANTITIES))]
 
 
 def _call(function: ca.Function, altitude):
@@ -828,7 +834,11 @@ class SmoothUS76:
         """(density, pressure, speed of sound) from one spline evaluation (see :func:`air_properties`)."""
         if not isinstance(altitude, (ca.SX, ca.MX)) or altitude.numel() != 1:
             return self.density(altitude), self.pressure(altitude), self.speed_of_sound(altitude)
-        log_density, log_pressure, _, speed_of_sound = ca.vertsplit(self._functions["state"](altitude))
+        if recording():
+            values = call_spline(self._functions["spline"], altitude)
+            log_density, log_pressure, _, speed_of_sound = _continued(values, altitude, self._functions["ends"])
+        else:
+            log_density, log_pressure, _, speed_of_sound = ca.vertsplit(self._functions["state"](altitude))
         return ca.exp(log_density), ca.exp(log_pressure), speed_of_sound
 
     def temperature(self, altitude):

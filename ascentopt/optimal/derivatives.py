@@ -11,8 +11,7 @@ of ``nlpsol``'s set-up time. Here the NLP is split instead into
 
 where phi stacks the outputs of the per-point function (:func:`ascentopt.optimal.nlp.scaled_point_function`:
 dynamics and path outputs, the only expensive part) at every collocation point, and G, F are the
-cheap rest (collocation defects, path limits, linkage, insertion conditions, objective), expanded
-to SX. With z_k = (x_k, u_k) the inputs of point k, P = d(phi)/dw (block-diagonal: one block per
+cheap rest (collocation defects, path limits, linkage, insertion conditions, objective). With z_k = (x_k, u_k) the inputs of point k, P = d(phi)/dw (block-diagonal: one block per
 point, dphi_k/dz_k), L = lam_f F + lam_g' G, v = (w, phi) and mu = dL/dphi:
 
     dg/dw   = G_w + G_phi P
@@ -28,11 +27,13 @@ Ipopt gets from CasADi's AD (tests/unit/test_structured_derivatives.py compares 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Callable
 
 import casadi as ca
 import numpy as np
 
 from ..dynamics.point_mass import N_CONTROLS, N_STATES
+from ..models.splines import SplineProxies
 
 #: inputs of one point: its states and controls
 _POINT_INPUTS = N_STATES + N_CONTROLS
@@ -43,6 +44,7 @@ class PointCall:
     """One phase's mapped call of its point function, as :func:`ascentopt.optimal.nlp.build_nlp` made it."""
 
     function: ca.Function     # (x, u) -> outputs, one point (SX)
+    outputs_of: Callable      # (x, u) SX symbols -> the same outputs, built anew (for the spline proxies)
     outputs: list             # the mapped call's outputs (MX, each rows x points)
     state_offset: int         # index in the NLP vector of the phase's first state
     control_offset: int       # ... and of its first control
@@ -50,29 +52,42 @@ class PointCall:
 
 
 class _PointDerivatives:
-    """d(outputs)/dz and d2(mu' outputs)/dz2 of one point function, z = (x, u), built once."""
+    """d(outputs)/dz and d2(mu' outputs)/dz2 of one point function, z = (x, u), built once.
+
+    Both are differentiated with the models' B-splines as second-order proxies about anchors
+    (:mod:`ascentopt.models.splines`), then evaluated with the anchors at the point: the exact
+    derivatives, with the splines' own derivatives computed once per point instead of once per
+    direction."""
 
     _cache: dict = {}
 
-    def __init__(self, function: ca.Function):
+    def __init__(self, outputs_of: Callable):
         x = ca.SX.sym("x", N_STATES)
         u = ca.SX.sym("u", N_CONTROLS)
         z = ca.vertcat(x, u)
-        outputs = ca.vertcat(*function(x, u))
+        with SplineProxies() as proxies:
+            outputs = ca.vertcat(*outputs_of(x, u))
+        anchors = ca.vertcat(*[ca.vec(s) for s in proxies.symbols]) if proxies.anchors else ca.SX(0, 1)
+        anchor_values = (ca.vertcat(*[ca.vec(v) for v in proxies.anchor_values()]) if proxies.anchors
+                         else ca.SX(0, 1))
         weights = ca.SX.sym("mu", outputs.numel())
         hessian, _ = ca.hessian(ca.dot(weights, outputs), z)
-        self.jacobian = ca.Function("point_jacobian", [x, u], [ca.jacobian(outputs, z)])
-        self.hessian = ca.Function("point_hessian", [x, u, weights], [hessian])
+        # differentiated with the anchors held fixed, then evaluated with them at the point
+        jacobian = ca.Function("proxy_jacobian", [z, anchors], [ca.jacobian(outputs, z)])
+        hessian = ca.Function("proxy_hessian", [z, anchors, weights], [hessian])
+        self.jacobian = ca.Function("point_jacobian", [x, u], [jacobian(z, anchor_values)])
+        self.hessian = ca.Function("point_hessian", [x, u, weights], [hessian(z, anchor_values, weights)])
         self.rows = outputs.numel()
 
     @classmethod
-    def of(cls, function: ca.Function) -> "_PointDerivatives":
-        key = id(function)
+    def of(cls, call: "PointCall") -> "_PointDerivatives":
+        key = id(call.function)
         entry = cls._cache.get(key)
-        if entry is None or entry[0] is not function:
+        if entry is None or entry[0] is not call.function:
             if len(cls._cache) > 64:
                 cls._cache.clear()
-            entry = cls._cache[key] = (function, cls(function))   # keeps function (and its id) alive
+            # keeps the function (and so its id) alive
+            entry = cls._cache[key] = (call.function, cls(call.outputs_of))
         return entry[1]
 
 
@@ -130,24 +145,26 @@ def structured_derivatives(nlp) -> dict[str, ca.Function] | None:
         n_phi += int(placeholder.numel())
     f_rest, g_rest = ca.graph_substitute([f, g], olds, news)
     phi_symbols = ca.vertcat(*[ca.vec(s) for s in placeholders])
-    rest = ca.Function("nlp_rest", [w, phi_symbols], [f_rest, g_rest]).expand()
-    ws, phis = ca.SX.sym("w", n_w), ca.SX.sym("phi", n_phi)
-    fs, gs = rest(ws, phis)
-    lam_f, lam_g = ca.SX.sym("lam_f"), ca.SX.sym("lam_g", gs.numel())
-    lagrangian = lam_f * fs + ca.dot(lam_g, gs)
-    hess_v, grad_v = ca.hessian(lagrangian, ca.vertcat(ws, phis))
-    rest_jac = ca.Function("rest_jac", [ws, phis], [gs, ca.jacobian(gs, ws), ca.jacobian(gs, phis)])
-    rest_grad = ca.Function("rest_grad", [ws, phis], [fs, ca.gradient(fs, ws), ca.gradient(fs, phis)])
-    rest_hess = ca.Function("rest_hess", [ws, phis, lam_f, lam_g], [hess_v, grad_v[n_w:]])
+    # the rest stays MX: its graph is vectorised (a few nodes per constraint block), so MX AD
+    # builds its derivatives three times faster than SX AD of the expanded graph, and they
+    # evaluate about as fast
+    v = ca.vertcat(w, phi_symbols)
+    lam_f, lam_g = ca.MX.sym("lam_f"), ca.MX.sym("lam_g", g.numel())
+    jac_v = ca.jacobian(g_rest, v)
+    grad_f = ca.gradient(f_rest, v)
+    hess_v, grad_v = ca.hessian(lam_f * f_rest + ca.dot(lam_g, g_rest), v)
+    rest_jac = ca.Function("rest_jac", [w, phi_symbols], [g_rest, jac_v[:, :n_w], jac_v[:, n_w:]])
+    rest_grad = ca.Function("rest_grad", [w, phi_symbols], [f_rest, grad_f[:n_w], grad_f[n_w:]])
+    rest_hess = ca.Function("rest_hess", [w, phi_symbols, lam_f, lam_g], [hess_v, grad_v[n_w:]])
 
     # per-point pieces, mapped and scattered into the NLP's index space
     phi = ca.vertcat(*[ca.vec(ca.vertcat(*call.outputs)) for call in calls])
     jac_values, jac_rows, jac_cols = [], [], []
-    lam_f_mx, lam_g_mx = ca.MX.sym("lam_f"), ca.MX.sym("lam_g", gs.numel())
+    lam_f_mx, lam_g_mx = ca.MX.sym("lam_f"), ca.MX.sym("lam_g", g.numel())
     hess_rest, mu = rest_hess(w, phi, lam_f_mx, lam_g_mx)
     hess_values, hess_rows, hess_cols = [], [], []
     for call, offset in zip(calls, offsets):
-        pieces = _PointDerivatives.of(call.function)
+        pieces = _PointDerivatives.of(call)
         states = ca.reshape(w[call.state_offset:call.state_offset + N_STATES * call.points],
                             N_STATES, call.points)
         controls = ca.reshape(w[call.control_offset:call.control_offset + N_CONTROLS * call.points],

@@ -193,17 +193,22 @@ def phase_propulsion(problem, phase) -> Propulsion:
     return Propulsion(thrust, exit_area, flow)
 
 
+def scaled_point_outputs(dynamics: PointMassDynamics, propulsion: Propulsion, units: CanonicalUnits,
+                         state_scale, x, u) -> list:
+    """[d(x~)/d(t~), path outputs in SI] at scaled states ``x`` and controls ``u`` (SX columns)."""
+    xs = ca.DM(np.asarray(state_scale, dtype=float))
+    us = ca.DM(units.control_scale)
+    xdot, outputs = dynamics.evaluate(x * xs, u * us, propulsion)
+    return [xdot * units.time / xs, *outputs.values()]
+
+
 def scaled_point_function(dynamics: PointMassDynamics, propulsion: Propulsion,
                           units: CanonicalUnits, state_scale: np.ndarray) -> ca.Function:
     """(x~, u~) -> (d(x~)/d(t~), path outputs in SI) with scaled states and controls."""
-    xs = ca.DM(state_scale)
-    us = ca.DM(units.control_scale)
     x = ca.SX.sym("x", N_STATES)
     u = ca.SX.sym("u", N_CONTROLS)
-    point = dynamics.point_function(propulsion)
-    out = point(x * xs, u * us)
-    return ca.Function("point_scaled", [x, u], [out[0] * units.time / xs, *out[1:]],
-                       ["x", "u"], point.name_out())
+    return ca.Function("point_scaled", [x, u], scaled_point_outputs(dynamics, propulsion, units, state_scale, x, u),
+                       ["x", "u"], dynamics.point_function(propulsion).name_out())
 
 
 @functools.lru_cache(maxsize=32)
@@ -400,8 +405,11 @@ def build_nlp(problem, dynamics: PointMassDynamics, transcription: Transcription
     nlp.offsets = V.offsets()
     nlp.parameters = parameters
     if calls is not None:
-        nlp.point_calls = [PointCall(point, values, nlp.offsets[f"states[{p}]"][0],
-                                     nlp.offsets[f"controls[{p}]"][0], n) for p, point, values, n in calls]
+        nlp.point_calls = [
+            PointCall(point, functools.partial(scaled_point_outputs, dynamics, blocks[p].propulsion, units,
+                                               tuple(blocks[p].state_scale)),
+                      values, nlp.offsets[f"states[{p}]"][0], nlp.offsets[f"controls[{p}]"][0], n)
+            for p, point, values, n in calls]
     return nlp
 
 
