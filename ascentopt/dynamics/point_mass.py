@@ -84,7 +84,8 @@ class PointMassDynamics:
     ``launch_frame`` is the 3x3 matrix whose columns are the launch frame's axes X_L (up), Y_L and
     Z_L (downrange) in ECI, i.e. the transpose of :func:`ascentopt.frames.launch_frame_matrix`;
     the attitude angles are measured in it (:func:`ascentopt.frames.body_axis_from_pitch_yaw`:
-    pitch in the launch plane from downrange toward up, yaw out of the plane).
+    pitch in the launch plane from downrange toward up, yaw out of the plane). It may be a 3x3
+    SX symbol (one derivative function for every launch azimuth, :mod:`ascentopt.optimal.derivatives`).
     """
 
     def __init__(self, earth, atmosphere, aero, reference_area: float, launch_frame):
@@ -92,7 +93,8 @@ class PointMassDynamics:
         self.atmosphere = atmosphere
         self.aero = aero
         self.reference_area = reference_area
-        self.launch_frame = ca.DM(np.asarray(launch_frame, dtype=float))
+        self.launch_frame = (launch_frame if isinstance(launch_frame, ca.SX)
+                             else ca.DM(np.asarray(launch_frame, dtype=float)))
 
     # -- pieces -----------------------------------------------------------------------------
     def body_axis(self, pitch, yaw):

@@ -9,7 +9,7 @@ of ``nlpsol``'s set-up time. Here the NLP is split instead into
 
     g(w) = G(w, phi(w)),    f(w) = F(w, phi(w)),
 
-where phi stacks the outputs of the per-point function (:func:`ascentopt.optimal.nlp.scaled_point_function`:
+where phi stacks the outputs of the per-point function (:func:`ascentopt.optimal.point.scaled_point_function`:
 dynamics and path outputs, the only expensive part) at every collocation point, and G, F are the
 cheap rest (collocation defects, path limits, linkage, insertion conditions, objective). With z_k = (x_k, u_k) the inputs of point k, P = d(phi)/dw (block-diagonal: one block per
 point, dphi_k/dz_k), L = lam_f F + lam_g' G, v = (w, phi) and mu = dL/dphi:
@@ -27,13 +27,15 @@ Ipopt gets from CasADi's AD (tests/unit/test_structured_derivatives.py compares 
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Callable
 
 import casadi as ca
 import numpy as np
 
-from ..dynamics.point_mass import N_CONTROLS, N_STATES
+from ..dynamics.point_mass import N_CONTROLS, N_STATES, Propulsion
 from ..models.splines import SplineProxies
+from .compiled import compiled
+from .point import scaled_point_outputs
+from .scaling import CanonicalUnits
 
 #: inputs of one point: its states and controls
 _POINT_INPUTS = N_STATES + N_CONTROLS
@@ -43,16 +45,44 @@ _POINT_INPUTS = N_STATES + N_CONTROLS
 class PointCall:
     """One phase's mapped call of its point function, as :func:`ascentopt.optimal.nlp.build_nlp` made it."""
 
-    function: ca.Function     # (x, u) -> outputs, one point (SX)
-    outputs_of: Callable      # (x, u) SX symbols -> the same outputs, built anew (for the spline proxies)
+    dynamics: object          # PointMassDynamics
+    propulsion: Propulsion
+    units: object             # CanonicalUnits
+    state_scale: tuple        # SI = NLP value * scale
     outputs: list             # the mapped call's outputs (MX, each rows x points)
     state_offset: int         # index in the NLP vector of the phase's first state
     control_offset: int       # ... and of its first control
     points: int
 
+    @property
+    def settings(self) -> np.ndarray:
+        """The phase's numbers the shared per-point derivatives take as inputs: thrust, exit
+        area, mass flow, mass scale, length and speed units, launch frame (column-major)."""
+        p, units = self.propulsion, self.units
+        frame = np.asarray(self.dynamics.launch_frame, dtype=float).ravel(order="F")
+        return np.concatenate([[p.vacuum_thrust, p.exit_area, p.mass_flow, self.state_scale[6],
+                                units.length, units.speed], frame])
+
+
+#: length of PointCall.settings
+_SETTINGS = 15
+
+
+@dataclass(frozen=True)
+class _AnyPropulsion(Propulsion):
+    """Propulsion with symbolic totals, burning: one derivative function serves every burn."""
+
+    @property
+    def burning(self) -> bool:
+        return True
+
 
 class _PointDerivatives:
-    """d(outputs)/dz and d2(mu' outputs)/dz2 of one point function, z = (x, u), built once.
+    """d(outputs)/dz and d2(mu' outputs)/dz2 of the point function, z = (x, u), for every burn
+    (and for every coast) of a vehicle over its Earth and atmosphere: the phase's thrust, exit
+    area, mass flow, the units and the launch frame are inputs (:attr:`PointCall.settings`), so
+    one function (and one compiled library, :mod:`ascentopt.optimal.compiled`) serves all the
+    missions that fly those models.
 
     Both are differentiated with the models' B-splines as second-order proxies about anchors
     (:mod:`ascentopt.models.splines`), then evaluated with the anchors at the point: the exact
@@ -61,33 +91,48 @@ class _PointDerivatives:
 
     _cache: dict = {}
 
-    def __init__(self, outputs_of: Callable):
+    def __init__(self, call: PointCall):
         x = ca.SX.sym("x", N_STATES)
         u = ca.SX.sym("u", N_CONTROLS)
+        settings = ca.SX.sym("settings", _SETTINGS)
         z = ca.vertcat(x, u)
+        burning = call.propulsion.burning
+        propulsion = _AnyPropulsion(*ca.vertsplit(settings[0:3])) if burning else Propulsion()
+        mass_scale, length, speed = settings[3], settings[4], settings[5]
+        model = call.dynamics
+        dynamics = type(model)(model.earth, model.atmosphere, model.aero, model.reference_area,
+                               ca.reshape(settings[6:15], 3, 3))
+        time_unit = length / speed
         with SplineProxies() as proxies:
-            outputs = ca.vertcat(*outputs_of(x, u))
+            outputs = ca.vertcat(*scaled_point_outputs(
+                dynamics, propulsion, time_unit, CanonicalUnits.state_scale_of(length, speed, mass_scale),
+                CanonicalUnits.control_scale_of(time_unit), x, u))
         anchors = ca.vertcat(*[ca.vec(s) for s in proxies.symbols]) if proxies.anchors else ca.SX(0, 1)
         anchor_values = (ca.vertcat(*[ca.vec(v) for v in proxies.anchor_values()]) if proxies.anchors
                          else ca.SX(0, 1))
         weights = ca.SX.sym("mu", outputs.numel())
         hessian, _ = ca.hessian(ca.dot(weights, outputs), z)
         # differentiated with the anchors held fixed, then evaluated with them at the point
-        jacobian = ca.Function("proxy_jacobian", [z, anchors], [ca.jacobian(outputs, z)])
-        hessian = ca.Function("proxy_hessian", [z, anchors, weights], [hessian])
-        self.jacobian = ca.Function("point_jacobian", [x, u], [jacobian(z, anchor_values)])
-        self.hessian = ca.Function("point_hessian", [x, u, weights], [hessian(z, anchor_values, weights)])
+        jacobian = ca.Function("proxy_jacobian", [z, settings, anchors], [ca.jacobian(outputs, z)])
+        hessian = ca.Function("proxy_hessian", [z, settings, anchors, weights], [hessian])
+        kind = "burn" if burning else "coast"
+        functions = [ca.Function(f"point_jacobian_{kind}", [x, u, settings], [jacobian(z, settings, anchor_values)]),
+                     ca.Function(f"point_hessian_{kind}", [x, u, settings, weights],
+                                 [hessian(z, settings, anchor_values, weights)])]
+        self.jacobian, self.hessian = compiled(functions) or functions
         self.rows = outputs.numel()
 
     @classmethod
-    def of(cls, call: "PointCall") -> "_PointDerivatives":
-        key = id(call.function)
+    def of(cls, call: PointCall) -> "_PointDerivatives":
+        model = call.dynamics
+        models = (model.earth, model.atmosphere, model.aero)
+        key = (*map(id, models), model.reference_area, call.propulsion.burning)
         entry = cls._cache.get(key)
-        if entry is None or entry[0] is not call.function:
-            if len(cls._cache) > 64:
+        if entry is None or any(a is not b for a, b in zip(entry[0], models)):
+            if len(cls._cache) > 32:
                 cls._cache.clear()
-            # keeps the function (and so its id) alive
-            entry = cls._cache[key] = (call.function, cls(call.outputs_of))
+            # keeps the models (and so their ids) alive
+            entry = cls._cache[key] = (models, cls(call))
         return entry[1]
 
 
@@ -169,13 +214,13 @@ def structured_derivatives(nlp) -> dict[str, ca.Function] | None:
                             N_STATES, call.points)
         controls = ca.reshape(w[call.control_offset:call.control_offset + N_CONTROLS * call.points],
                               N_CONTROLS, call.points)
-        jacobians = pieces.jacobian.map(call.points)(states, controls)
+        jacobians = pieces.jacobian.map(call.points)(states, controls, call.settings)
         k, i, j = _blocks(pieces.jacobian.sparsity_out(0), call.points)
         jac_values.append(_nonzeros(jacobians))
         jac_rows.append(offset + pieces.rows * k + i)
         jac_cols.append(_point_columns(call, k, j))
         weights = ca.reshape(mu[offset:offset + pieces.rows * call.points], pieces.rows, call.points)
-        hessians = pieces.hessian.map(call.points)(states, controls, weights)
+        hessians = pieces.hessian.map(call.points)(states, controls, call.settings, weights)
         k, i, j = _blocks(pieces.hessian.sparsity_out(0), call.points)
         hess_values.append(_nonzeros(hessians))
         hess_rows.append(_point_columns(call, k, i))

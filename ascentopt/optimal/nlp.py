@@ -21,7 +21,6 @@ the flag the NLP is built exactly as before.
 
 from __future__ import annotations
 
-import functools
 import math
 from dataclasses import dataclass, field
 
@@ -32,6 +31,7 @@ from ..dynamics.point_mass import N_CONTROLS, N_STATES, PointMassDynamics, Propu
 from ..orbit import apsides_residuals, circular_orbit_residuals, orbit_target_residuals
 from ..transcription import Mesh, Transcription
 from .derivatives import PointCall
+from .point import point_function
 from .scaling import CanonicalUnits
 
 #: default attitude-rate box when the mission sets no limit (rad/s): far above what an ascent
@@ -193,31 +193,6 @@ def phase_propulsion(problem, phase) -> Propulsion:
     return Propulsion(thrust, exit_area, flow)
 
 
-def scaled_point_outputs(dynamics: PointMassDynamics, propulsion: Propulsion, units: CanonicalUnits,
-                         state_scale, x, u) -> list:
-    """[d(x~)/d(t~), path outputs in SI] at scaled states ``x`` and controls ``u`` (SX columns)."""
-    xs = ca.DM(np.asarray(state_scale, dtype=float))
-    us = ca.DM(units.control_scale)
-    xdot, outputs = dynamics.evaluate(x * xs, u * us, propulsion)
-    return [xdot * units.time / xs, *outputs.values()]
-
-
-def scaled_point_function(dynamics: PointMassDynamics, propulsion: Propulsion,
-                          units: CanonicalUnits, state_scale: np.ndarray) -> ca.Function:
-    """(x~, u~) -> (d(x~)/d(t~), path outputs in SI) with scaled states and controls."""
-    x = ca.SX.sym("x", N_STATES)
-    u = ca.SX.sym("u", N_CONTROLS)
-    return ca.Function("point_scaled", [x, u], scaled_point_outputs(dynamics, propulsion, units, state_scale, x, u),
-                       ["x", "u"], dynamics.point_function(propulsion).name_out())
-
-
-@functools.lru_cache(maxsize=32)
-def _point_function(dynamics, propulsion, units, state_scale: tuple) -> ca.Function:
-    """scaled_point_function, one object per phase setting across the mesh rounds of a solve (so
-    the derivative functions built from it are built once)."""
-    return scaled_point_function(dynamics, propulsion, units, np.asarray(state_scale))
-
-
 def build_nlp(problem, dynamics: PointMassDynamics, transcription: Transcription,
               meshes: list[Mesh], units: CanonicalUnits, launch_state: tuple,
               symbolic: str = "MX", sensitivities: bool = False) -> AscentNLP:
@@ -302,7 +277,7 @@ def build_nlp(problem, dynamics: PointMassDynamics, transcription: Transcription
         else:
             duration = V.add(f"duration[{p}]", (1, 1), phase.min_duration / T, phase.max_duration / T)[0]
 
-        point = _point_function(dynamics, propulsion, units, tuple(state_scale))
+        point = point_function(dynamics, propulsion, units, tuple(state_scale))
         solo = phase.burning[0] if len(phase.burning) == 1 else None
         if (("thrust", solo) in scale):
             # thrust x k_T, mass flow x k_T / k_I: the point function's throttle carries k_T (thrust
@@ -319,7 +294,7 @@ def build_nlp(problem, dynamics: PointMassDynamics, transcription: Transcription
             F = values[0]
             real_duration = duration
             if calls is not None:
-                calls.append((p, point, values, n))
+                calls.append((p, values, n))
         outputs = dict(zip(point.name_out()[1:], values[1:]))
         G.add(f"equations of motion in phase '{phase.name}'", ca.vertcat(*transcription.defects(X, U, F, mesh, duration)))
         for i, j in transcription.free_point_ties(mesh):
@@ -406,10 +381,9 @@ def build_nlp(problem, dynamics: PointMassDynamics, transcription: Transcription
     nlp.parameters = parameters
     if calls is not None:
         nlp.point_calls = [
-            PointCall(point, functools.partial(scaled_point_outputs, dynamics, blocks[p].propulsion, units,
-                                               tuple(blocks[p].state_scale)),
-                      values, nlp.offsets[f"states[{p}]"][0], nlp.offsets[f"controls[{p}]"][0], n)
-            for p, point, values, n in calls]
+            PointCall(dynamics, blocks[p].propulsion, units, tuple(blocks[p].state_scale), values,
+                      nlp.offsets[f"states[{p}]"][0], nlp.offsets[f"controls[{p}]"][0], n)
+            for p, values, n in calls]
     return nlp
 
 

@@ -11,7 +11,6 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..dynamics.point_mass import N_CONTROLS, N_STATES
 
 
 @dataclass(frozen=True)
@@ -40,15 +39,19 @@ class CanonicalUnits:
     @property
     def state_scale(self) -> np.ndarray:
         """SI value = canonical value * scale, per state (r, v, m, pitch, yaw)."""
-        s = np.ones(N_STATES)
-        s[0:3] = self.length
-        s[3:6] = self.speed
-        s[6] = self.mass
-        return s
+        return np.array(self.state_scale_of(self.length, self.speed, self.mass), dtype=float)
 
     @property
     def control_scale(self) -> np.ndarray:
         """SI value = canonical value * scale, per control (pitch rate, yaw rate, throttle)."""
-        s = np.ones(N_CONTROLS)
-        s[0:2] = 1.0 / self.time
-        return s
+        return np.array(self.control_scale_of(self.length / self.speed), dtype=float)
+
+    @staticmethod
+    def state_scale_of(length, speed, mass) -> list:
+        """The state scales for these units (numbers or CasADi symbols)."""
+        return [length] * 3 + [speed] * 3 + [mass, 1.0, 1.0]
+
+    @staticmethod
+    def control_scale_of(time) -> list:
+        """The control scales for time unit ``time`` (a number or a CasADi symbol)."""
+        return [1.0 / time, 1.0 / time, 1.0]

@@ -69,3 +69,38 @@ def test_sensitivity_parameters_keep_casadi_ad():
     CasADi's AD of the whole graph (structured_derivatives says so with None)."""
     _, nlp, _ = _nlp("thesis_300km.toml", "hermite-simpson", sensitivities=True)
     assert structured_derivatives(nlp) is None
+
+
+def test_uncompiled_derivatives_equal_casadi_ad(monkeypatch):
+    """With ASCENTOPT_COMPILE=0 the per-point functions run in CasADi's SX virtual machine:
+    the same exact derivatives (the comparison above, on the thesis vehicle)."""
+    monkeypatch.setenv("ASCENTOPT_COMPILE", "0")
+    test_structured_derivatives_equal_casadi_ad("thesis_300km.toml", "hermite-simpson")
+
+
+def test_compiled_libraries_are_cached(monkeypatch, tmp_path):
+    """A library is compiled once per C source and loaded from the cache afterwards; without a
+    compiler the functions stay uncompiled (with a warning), never an error."""
+    from ascentopt.optimal import compiled as compiled_module
+    if compiled_module._compiler() is None:
+        pytest.skip("no C compiler on this machine")
+    monkeypatch.setenv("ASCENTOPT_CACHE", str(tmp_path))
+    x = ca.SX.sym("x", 2)
+    function = ca.Function("cached_square", [x], [x * x])
+    first = compiled_module.compiled([function])
+    assert first is not None and len(list(tmp_path.glob("point_*.so"))) == 1
+    assert float(first[0](ca.DM([3.0, 0.0]))[0]) == 9.0
+
+    build = compiled_module._build
+
+    def no_second_build(*_):
+        raise AssertionError("compiled again")
+    monkeypatch.setattr(compiled_module, "_build", no_second_build)
+    assert compiled_module.compiled([function]) is not None
+    monkeypatch.setattr(compiled_module, "_build", build)
+
+    monkeypatch.setenv("CC", str(tmp_path / "no-such-compiler"))
+    monkeypatch.setattr(compiled_module, "_warned", False)
+    other = ca.Function("other_square", [x], [x * x * 2])
+    with pytest.warns(RuntimeWarning, match="uncompiled"):
+        assert compiled_module.compiled([other]) is None
