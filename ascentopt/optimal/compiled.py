@@ -4,9 +4,10 @@ The per-point Jacobian and Hessian of :mod:`ascentopt.optimal.derivatives` are e
 every collocation point at every Ipopt iteration. CasADi's SX virtual machine runs them; as C
 (CasADi's code generator) compiled with the system C compiler they run about five times faster
 (``benchmarks/solve_times.py`` prints both). Compiling takes about 2 s, so each library is kept in
-a cache directory under the hash of its C source: the first solve with a vehicle's models compiles,
-every later one (any mission over the same Earth, atmosphere and aero table, any launch azimuth
-and stage) loads the library in milliseconds.
+a cache directory under the hash of what determines it (the point function it is derived from, the
+code that derives it, CasADi's version): the first solve with a vehicle's models compiles, every
+later one (any mission over the same Earth, atmosphere and aero table, any launch azimuth and stage)
+loads the library in milliseconds, without building the derivative graphs at all.
 
 Settings (environment):
 
@@ -27,6 +28,7 @@ import subprocess
 import tempfile
 import warnings
 from pathlib import Path
+from typing import Callable
 
 import casadi as ca
 
@@ -68,29 +70,39 @@ def _warn(message: str) -> None:
         _warned = True
 
 
-def compiled(functions: list[ca.Function]) -> list[ca.Function] | None:
-    """The same functions from a compiled library (compiled now, or loaded from the cache), or
-    None when compilation is off or not possible."""
+def compiled(key: str, names: list[str], build: Callable[[], list[ca.Function]]) -> list[ca.Function]:
+    """The functions ``build()`` makes (named ``names``), loaded from the compiled library cached
+    under ``key`` (a string that determines them, e.g. a serialisation of what they are derived
+    from and the code that derives them), compiled now if it is not there yet, or as they are
+    when compilation is off or not possible. With the library in the cache ``build`` is not
+    called at all: building the derivative graphs costs more than loading them."""
     if not enabled():
-        return None
+        return build()
     compiler = _compiler()
     if compiler is None:
         _warn("no C compiler found (set CC, or ASCENTOPT_COMPILE=0 to silence this)")
-        return None
+        return build()
+    digest = hashlib.sha256((" ".join(_FLAGS) + "\n" + ca.__version__ + "\n" + key).encode()).hexdigest()[:24]
+    library = cache_directory() / f"point_{digest}.so"
+    if library.exists():
+        loaded = _load(library, names)
+        if loaded is not None:
+            return loaded
+    functions = build()
     generator = ca.CodeGenerator("ascentopt_point", {"with_header": False})
     for function in functions:
         generator.add(function)
-    source = generator.dump()
-    digest = hashlib.sha256((" ".join(_FLAGS) + "\n" + source).encode()).hexdigest()[:24]
-    library = cache_directory() / f"point_{digest}.so"
-    if not library.exists():
-        try:
-            _build(compiler, source, library)
-        except (OSError, subprocess.SubprocessError) as exc:
-            _warn(f"compiling the per-point derivatives failed ({exc})")
-            return None
     try:
-        return [ca.external(function.name(), str(library)) for function in functions]
+        _build(compiler, generator.dump(), library)
+    except (OSError, subprocess.SubprocessError) as exc:
+        _warn(f"compiling the per-point derivatives failed ({exc})")
+        return functions
+    return _load(library, names) or functions
+
+
+def _load(library: Path, names: list[str]) -> list[ca.Function] | None:
+    try:
+        return [ca.external(name, str(library)) for name in names]
     except RuntimeError as exc:
         _warn(f"loading {library} failed ({exc})")
         return None

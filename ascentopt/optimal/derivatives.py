@@ -26,12 +26,15 @@ Ipopt gets from CasADi's AD (tests/unit/test_structured_derivatives.py compares 
 
 from __future__ import annotations
 
+import sys
 from dataclasses import dataclass
+from pathlib import Path
 
 import casadi as ca
 import numpy as np
 
 from ..dynamics.point_mass import N_CONTROLS, N_STATES, Propulsion
+from ..models import splines
 from ..models.splines import SplineProxies
 from .compiled import compiled
 from .point import scaled_point_outputs
@@ -66,6 +69,8 @@ class PointCall:
 
 #: length of PointCall.settings
 _SETTINGS = 15
+#: the code that derives the per-point derivative functions (part of their cache key)
+_DERIVATION_SOURCE = "\n".join(Path(module.__file__).read_text() for module in (sys.modules[__name__], splines))
 
 
 @dataclass(frozen=True)
@@ -95,32 +100,43 @@ class _PointDerivatives:
         x = ca.SX.sym("x", N_STATES)
         u = ca.SX.sym("u", N_CONTROLS)
         settings = ca.SX.sym("settings", _SETTINGS)
-        z = ca.vertcat(x, u)
         burning = call.propulsion.burning
-        propulsion = _AnyPropulsion(*ca.vertsplit(settings[0:3])) if burning else Propulsion()
-        mass_scale, length, speed = settings[3], settings[4], settings[5]
         model = call.dynamics
         dynamics = type(model)(model.earth, model.atmosphere, model.aero, model.reference_area,
                                ca.reshape(settings[6:15], 3, 3))
-        time_unit = length / speed
-        with SplineProxies() as proxies:
-            outputs = ca.vertcat(*scaled_point_outputs(
+
+        def outputs() -> ca.SX:
+            propulsion = _AnyPropulsion(*ca.vertsplit(settings[0:3])) if burning else Propulsion()
+            mass_scale, length, speed = settings[3], settings[4], settings[5]
+            time_unit = length / speed
+            return ca.vertcat(*scaled_point_outputs(
                 dynamics, propulsion, time_unit, CanonicalUnits.state_scale_of(length, speed, mass_scale),
                 CanonicalUnits.control_scale_of(time_unit), x, u))
-        anchors = ca.vertcat(*[ca.vec(s) for s in proxies.symbols]) if proxies.anchors else ca.SX(0, 1)
-        anchor_values = (ca.vertcat(*[ca.vec(v) for v in proxies.anchor_values()]) if proxies.anchors
-                         else ca.SX(0, 1))
-        weights = ca.SX.sym("mu", outputs.numel())
-        hessian, _ = ca.hessian(ca.dot(weights, outputs), z)
-        # differentiated with the anchors held fixed, then evaluated with them at the point
-        jacobian = ca.Function("proxy_jacobian", [z, settings, anchors], [ca.jacobian(outputs, z)])
-        hessian = ca.Function("proxy_hessian", [z, settings, anchors, weights], [hessian])
+
         kind = "burn" if burning else "coast"
-        functions = [ca.Function(f"point_jacobian_{kind}", [x, u, settings], [jacobian(z, settings, anchor_values)]),
-                     ca.Function(f"point_hessian_{kind}", [x, u, settings, weights],
-                                 [hessian(z, settings, anchor_values, weights)])]
-        self.jacobian, self.hessian = compiled(functions) or functions
-        self.rows = outputs.numel()
+        names = [f"point_jacobian_{kind}", f"point_hessian_{kind}"]
+        values = ca.Function(f"point_{kind}", [x, u, settings], [outputs()])
+        self.rows = values.numel_out(0)
+
+        def build() -> list[ca.Function]:
+            z = ca.vertcat(x, u)
+            with SplineProxies() as proxies:
+                proxied = outputs()
+            anchors = ca.vertcat(*[ca.vec(s) for s in proxies.symbols]) if proxies.anchors else ca.SX(0, 1)
+            anchor_values = (ca.vertcat(*[ca.vec(v) for v in proxies.anchor_values()]) if proxies.anchors
+                             else ca.SX(0, 1))
+            weights = ca.SX.sym("mu", proxied.numel())
+            hessian, _ = ca.hessian(ca.dot(weights, proxied), z)
+            # differentiated with the anchors held fixed, then evaluated with them at the point
+            jacobian = ca.Function("proxy_jacobian", [z, settings, anchors], [ca.jacobian(proxied, z)])
+            hessian = ca.Function("proxy_hessian", [z, settings, anchors, weights], [hessian])
+            return [ca.Function(names[0], [x, u, settings], [jacobian(z, settings, anchor_values)]),
+                    ca.Function(names[1], [x, u, settings, weights],
+                                [hessian(z, settings, anchor_values, weights)])]
+
+        # what determines the derivative functions: the point function, and the code deriving them
+        key = "\n".join([values.serialize(), _DERIVATION_SOURCE])
+        self.jacobian, self.hessian = compiled(key, names, build)
 
     @classmethod
     def of(cls, call: PointCall) -> "_PointDerivatives":

@@ -79,28 +79,28 @@ def test_uncompiled_derivatives_equal_casadi_ad(monkeypatch):
 
 
 def test_compiled_libraries_are_cached(monkeypatch, tmp_path):
-    """A library is compiled once per C source and loaded from the cache afterwards; without a
-    compiler the functions stay uncompiled (with a warning), never an error."""
+    """A library is compiled once per key and loaded from the cache afterwards, without building
+    the functions again; without a compiler the functions run uncompiled (with a warning), never
+    an error."""
     from ascentopt.optimal import compiled as compiled_module
     if compiled_module._compiler() is None:
         pytest.skip("no C compiler on this machine")
     monkeypatch.setenv("ASCENTOPT_CACHE", str(tmp_path))
     x = ca.SX.sym("x", 2)
-    function = ca.Function("cached_square", [x], [x * x])
-    first = compiled_module.compiled([function])
-    assert first is not None and len(list(tmp_path.glob("point_*.so"))) == 1
-    assert float(first[0](ca.DM([3.0, 0.0]))[0]) == 9.0
+    builds = []
 
-    build = compiled_module._build
-
-    def no_second_build(*_):
-        raise AssertionError("compiled again")
-    monkeypatch.setattr(compiled_module, "_build", no_second_build)
-    assert compiled_module.compiled([function]) is not None
-    monkeypatch.setattr(compiled_module, "_build", build)
+    def build(name="cached_square"):
+        builds.append(name)
+        return [ca.Function(name, [x], [x * x])]
+    first = compiled_module.compiled("test key", ["cached_square"], build)
+    assert builds == ["cached_square"] and len(list(tmp_path.glob("point_*.so"))) == 1
+    assert first[0].class_name() == "External" and float(first[0](ca.DM([3.0, 0.0]))[0]) == 9.0
+    again = compiled_module.compiled("test key", ["cached_square"], build)
+    assert builds == ["cached_square"]                       # loaded, not built
+    assert float(again[0](ca.DM([4.0, 0.0]))[0]) == 16.0
 
     monkeypatch.setenv("CC", str(tmp_path / "no-such-compiler"))
     monkeypatch.setattr(compiled_module, "_warned", False)
-    other = ca.Function("other_square", [x], [x * x * 2])
     with pytest.warns(RuntimeWarning, match="uncompiled"):
-        assert compiled_module.compiled([other]) is None
+        plain = compiled_module.compiled("other key", ["other_square"], lambda: build("other_square"))
+    assert plain[0].class_name() == "SXFunction" and float(plain[0](ca.DM([3.0, 0.0]))[0]) == 9.0
