@@ -9,7 +9,7 @@ of ``nlpsol``'s set-up time. Here the NLP is split instead into
 
     g(w) = G(w, phi(w)),    f(w) = F(w, phi(w)),
 
-where phi stacks the outputs of the per-point function (:func:`ascentopt.optimal.point.scaled_point_function`:
+where phi stacks the outputs of the per-point function (:func:`ascentopt.optimal.point.point_function`:
 dynamics and path outputs, the only expensive part) at every collocation point, and G, F are the
 cheap rest (collocation defects, path limits, linkage, insertion conditions, objective). With z_k = (x_k, u_k) the inputs of point k, P = d(phi)/dw (block-diagonal: one block per
 point, dphi_k/dz_k), L = lam_f F + lam_g' G, v = (w, phi) and mu = dL/dphi:
@@ -37,11 +37,8 @@ from ..dynamics.point_mass import N_CONTROLS, N_STATES, Propulsion
 from ..models import splines
 from ..models.splines import SplineProxies
 from .compiled import compiled
-from .point import scaled_point_outputs
-from .scaling import CanonicalUnits
+from .point import N_SETTINGS, point_function, point_outputs, point_settings
 
-#: inputs of one point: its states and controls
-_POINT_INPUTS = N_STATES + N_CONTROLS
 
 
 @dataclass
@@ -59,33 +56,18 @@ class PointCall:
 
     @property
     def settings(self) -> np.ndarray:
-        """The phase's numbers the shared per-point derivatives take as inputs: thrust, exit
-        area, mass flow, mass scale, length and speed units, launch frame (column-major)."""
-        p, units = self.propulsion, self.units
-        frame = np.asarray(self.dynamics.launch_frame, dtype=float).ravel(order="F")
-        return np.concatenate([[p.vacuum_thrust, p.exit_area, p.mass_flow, self.state_scale[6],
-                                units.length, units.speed], frame])
+        """The phase's numbers the shared point function takes as inputs (:func:`point_settings`)."""
+        return point_settings(self.dynamics, self.propulsion, self.units, self.state_scale)
 
 
-#: length of PointCall.settings
-_SETTINGS = 15
 #: the code that derives the per-point derivative functions (part of their cache key)
 _DERIVATION_SOURCE = "\n".join(Path(module.__file__).read_text() for module in (sys.modules[__name__], splines))
-
-
-@dataclass(frozen=True)
-class _AnyPropulsion(Propulsion):
-    """Propulsion with symbolic totals, burning: one derivative function serves every burn."""
-
-    @property
-    def burning(self) -> bool:
-        return True
 
 
 class _PointDerivatives:
     """d(outputs)/dz and d2(mu' outputs)/dz2 of the point function, z = (x, u), for every burn
     (and for every coast) of a vehicle over its Earth and atmosphere: the phase's thrust, exit
-    area, mass flow, the units and the launch frame are inputs (:attr:`PointCall.settings`), so
+    area, mass flow, the units and the launch frame are inputs (:func:`ascentopt.optimal.point.point_settings`), so
     one function (and one compiled library, :mod:`ascentopt.optimal.compiled`) serves all the
     missions that fly those models.
 
@@ -99,24 +81,16 @@ class _PointDerivatives:
     def __init__(self, call: PointCall):
         x = ca.SX.sym("x", N_STATES)
         u = ca.SX.sym("u", N_CONTROLS)
-        settings = ca.SX.sym("settings", _SETTINGS)
+        settings = ca.SX.sym("settings", N_SETTINGS)
         burning = call.propulsion.burning
-        model = call.dynamics
-        dynamics = type(model)(model.earth, model.atmosphere, model.aero, model.reference_area,
-                               ca.reshape(settings[6:15], 3, 3))
+        values = point_function(call.dynamics, burning)
+        self.rows = sum(values.numel_out(i) for i in range(values.n_out()))
 
         def outputs() -> ca.SX:
-            propulsion = _AnyPropulsion(*ca.vertsplit(settings[0:3])) if burning else Propulsion()
-            mass_scale, length, speed = settings[3], settings[4], settings[5]
-            time_unit = length / speed
-            return ca.vertcat(*scaled_point_outputs(
-                dynamics, propulsion, time_unit, CanonicalUnits.state_scale_of(length, speed, mass_scale),
-                CanonicalUnits.control_scale_of(time_unit), x, u))
+            return ca.vertcat(*point_outputs(call.dynamics, burning, x, u, settings).values())
 
         kind = "burn" if burning else "coast"
         names = [f"point_jacobian_{kind}", f"point_hessian_{kind}"]
-        values = ca.Function(f"point_{kind}", [x, u, settings], [outputs()])
-        self.rows = values.numel_out(0)
 
         def build() -> list[ca.Function]:
             z = ca.vertcat(x, u)

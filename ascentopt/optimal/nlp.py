@@ -31,7 +31,7 @@ from ..dynamics.point_mass import N_CONTROLS, N_STATES, PointMassDynamics, Propu
 from ..orbit import apsides_residuals, circular_orbit_residuals, orbit_target_residuals
 from ..transcription import Mesh, Transcription
 from .derivatives import PointCall
-from .point import point_function
+from .point import point_function, point_settings
 from .scaling import CanonicalUnits
 
 #: default attitude-rate box when the mission sets no limit (rad/s): far above what an ascent
@@ -277,20 +277,21 @@ def build_nlp(problem, dynamics: PointMassDynamics, transcription: Transcription
         else:
             duration = V.add(f"duration[{p}]", (1, 1), phase.min_duration / T, phase.max_duration / T)[0]
 
-        point = point_function(dynamics, propulsion, units, tuple(state_scale))
+        point = point_function(dynamics, propulsion.burning)
+        settings = ca.repmat(ca.DM(point_settings(dynamics, propulsion, units, state_scale)), 1, n)
         solo = phase.burning[0] if len(phase.burning) == 1 else None
         if (("thrust", solo) in scale):
             # thrust x k_T, mass flow x k_T / k_I: the point function's throttle carries k_T (thrust
             # and flow), the mass rate is divided by k_I, and the phase is dilated by k_I / k_T
             # (nominal time in the NLP: the same propellant burns in k_I / k_T times as long)
             k_thrust, k_isp = scale[("thrust", solo)], scale[("isp", solo)]
-            values = point.map(n)(X, ca.vertcat(U[0:2, :], U[2, :] * k_thrust))
+            values = point.map(n)(X, ca.vertcat(U[0:2, :], U[2, :] * k_thrust), settings)
             F = values[0]
             F = ca.vertcat(F[0:6, :], F[6, :] / k_isp, F[7:, :]) * (k_isp / k_thrust)
             real_duration = duration * k_isp / k_thrust
             calls = None
         else:
-            values = point.map(n)(X, U)
+            values = point.map(n)(X, U, settings)
             F = values[0]
             real_duration = duration
             if calls is not None:

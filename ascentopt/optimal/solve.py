@@ -308,6 +308,16 @@ DUAL_WARM_START_OPTIONS = {"ipopt.warm_start_init_point": "yes", "ipopt.mu_init"
 NEW_BLOCKS_DUAL_OPTIONS = {"ipopt.mu_init": 1e-7}
 
 
+#: upper bound of the adaptive barrier parameter (Ipopt's default 1e5). In canonical units the
+#: objective and constraints are O(1), and a barrier above 1 only pushes iterates away: from the
+#: default guess, thesis_300km's warm-up raised mu to 5 and crept for 35 iterations at step
+#: sizes near 1e-4 (70 iterations in all; 30 with this bound). Over the 31 reachable targets of
+#: `benchmarks/warm_starts.py --skip-shipped --sweep 50 --sweep-methods default`: 3069 -> 2604
+#: iterations (median 84 -> 78, worst 310 -> 148), the same outcomes; the 19 unreachable ones
+#: take 12 % longer to be found infeasible
+ADAPTIVE_MU_MAX = 1.0
+
+
 def _make_solver(nlp, settings, verbose, start_options: dict):
     options = {
         "ipopt.tol": settings.tolerance,
@@ -317,6 +327,7 @@ def _make_solver(nlp, settings, verbose, start_options: dict):
         "ipopt.sb": "yes",
         "print_time": False,
         "ipopt.mu_strategy": "adaptive",
+        "ipopt.mu_max": ADAPTIVE_MU_MAX,
     }
     options.update(start_options)
     options.update(IPOPT_OVERRIDES)

@@ -80,16 +80,23 @@ def test_min_time_burns_to_the_same_orbit_faster_or_equal():
 
 def test_throttle_range_can_only_improve_the_optimum():
     # A throttleable second stage is a superset of Betts's problem, so the optimum can only be
-    # heavier. It is: it throttles to the lower bound on an arc before insertion (a bang-bang
-    # structure, which Radau resolves; Hermite-Simpson's controls zigzag on such arcs).
+    # heavier. It is (by 3.4 kg), and it uses the range: full throttle early, throttled down
+    # toward the lower bound on the arc before insertion. That arc is nearly singular (the final
+    # mass hardly depends on when the engine throttles), and the optimal throttle chatters there
+    # between ~0.5 and ~1 with Radau as with Hermite-Simpson. Whether a collocation point lands
+    # exactly on the bound is then a matter of the iterate path: with Ipopt's default barrier
+    # bound (mu_max 1e5) the lowest point was 0.5003 (7533.113 kg, 364 iterations), with mu_max 1
+    # (ascentopt's default) 0.5024 (7533.075 kg, 121 iterations). So the test asks for the range
+    # being used, not for a touch of the bound.
     changes = {"vehicle.stages.1.engine.throttle_min": 0.5, "phases.3.throttle": True,
                "solver.transcription": "radau", "solver.max_mesh_refinements": 6,
                "solver.mesh_velocity_tolerance_m_s": 0.05}
     result = solve(delta(**changes))
     assert result.success, result.message
-    assert result.final_mass > BETTS_FINAL_MASS
+    assert result.final_mass > BETTS_FINAL_MASS + 3.0
     throttle = result.phases[-1].series["throttle"]
-    assert throttle.min() == pytest.approx(0.5, abs=1e-3) and throttle.max() == pytest.approx(1.0, abs=1e-3)
+    assert throttle.min() >= 0.5 - 1e-6 and throttle.max() <= 1.0 + 1e-6     # the engine's range
+    assert throttle.min() < 0.51 and throttle.max() == pytest.approx(1.0, abs=1e-3)
 
 
 def test_oblate_earth_with_j2_still_reaches_the_orbit():
