@@ -224,9 +224,12 @@ def structured_derivatives(nlp) -> dict[str, ca.Function] | None:
     g_value, g_w, g_phi = rest_jac(w, phi)
     jac_g = ca.Function("nlp_jac_g", [w, parameters], [g_value, g_w + ca.mtimes(g_phi, point_jacobian)],
                         ["x", "p"], ["g", "jac_g_x"])
-    f_value, f_w, f_phi = rest_grad(w, phi)
-    grad_f = ca.Function("nlp_grad_f", [w, parameters],
-                         [f_value, f_w + ca.mtimes(point_jacobian.T, f_phi)], ["x", "p"], ["f", "grad_f_x"])
+    if ca.depends_on(f_rest, phi_symbols):
+        f_value, f_w, f_phi = rest_grad(w, phi)
+        gradient = f_w + ca.mtimes(point_jacobian.T, f_phi)
+    else:       # the objective of the shipped problems: no point function evaluated at all
+        f_value, gradient, _ = rest_grad(w, ca.DM.zeros(n_phi, 1))
+    grad_f = ca.Function("nlp_grad_f", [w, parameters], [f_value, gradient], ["x", "p"], ["f", "grad_f_x"])
     lift = ca.vertcat(ca.MX.eye(n_w), point_jacobian)
     hessian = ca.mtimes(lift.T, ca.mtimes(hess_rest, lift)) + point_hessians
     hess_lag = ca.Function("nlp_hess_l", [w, parameters, lam_f_mx, lam_g_mx], [ca.triu(hessian)],
