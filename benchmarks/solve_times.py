@@ -2,18 +2,20 @@
 
     python benchmarks/solve_times.py            # all missions + MX/SX comparison + node scaling
     python benchmarks/solve_times.py --quick    # fewer points in the scaling study
+    python benchmarks/solve_times.py --repeat 5 # solves per measurement (default 3; the fastest is printed)
 
 Prints, per mission: load, build (graph + Ipopt set-up) and solve seconds, Ipopt iterations,
 objective, node count; the same Delta III solve with the NLP graph built in MX (mapped per-point
 dynamics, the default) and in SX (everything inlined), side by side with their ratio; and the
 solve time of Delta III on meshes from about 100 to 3200 nodes with the fitted exponent of
 time ~ nodes^p; and Delta III and thesis_300km with the NLP derivatives assembled from per-point
-pieces (the default) against CasADi's AD of the whole graph. Timings on a shared machine are noisy: compare within one run.
+pieces (the default), compiled and not, against CasADi's AD of the whole graph. Timings on a shared machine are noisy: compare within one run.
 """
 
 from __future__ import annotations
 
 import argparse
+import os
 import time
 from pathlib import Path
 
@@ -26,17 +28,26 @@ from ascentopt.optimal.solve import solve
 ROOT = Path(__file__).resolve().parents[1]
 
 
+#: solves per measurement; the fastest is reported (the machines are shared: noise only slows)
+REPEAT = 3
+
+
 def timed_solve(path: Path, **options):
-    t0 = time.perf_counter()
-    problem = ascentopt.MissionProblem.from_toml(path)
-    load = time.perf_counter() - t0
-    result = solve(problem, **options)
-    total = time.perf_counter() - t0
-    return problem, result, load, total
+    """(problem, result, load s, total s) of the fastest of REPEAT load-and-solve runs."""
+    best = None
+    for _ in range(REPEAT):
+        t0 = time.perf_counter()
+        problem = ascentopt.MissionProblem.from_toml(path)
+        load = time.perf_counter() - t0
+        result = solve(problem, **options)
+        total = time.perf_counter() - t0
+        if best is None or total < best[3]:
+            best = (problem, result, load, total)
+    return best
 
 
 def missions(transcription: str) -> None:
-    print(f"\nshipped missions ({transcription}, mesh refinement on)")
+    print(f"\nshipped missions ({transcription}, mesh refinement on; fastest of {REPEAT})")
     print(f"{'mission':<22}{'load s':>8}{'build s':>9}{'solve s':>9}{'total s':>9}{'iter':>6}"
           f"{'nodes':>7}  {'objective':<26}status")
     for path in sorted((ROOT / "problems").glob("*.toml")):
@@ -47,7 +58,7 @@ def missions(transcription: str) -> None:
 
 
 def graph_comparison() -> None:
-    print("\nDelta III, 20 intervals per phase, no refinement: NLP graph in MX versus SX")
+    print(f"\nDelta III, 20 intervals per phase, no refinement: NLP graph in MX versus SX (fastest of {REPEAT})")
     rows = {}
     for symbolic in ("MX", "SX"):
         _, r, load, total = timed_solve(ROOT / "problems" / "delta_iii.toml", refine=False,
@@ -62,25 +73,35 @@ def graph_comparison() -> None:
 
 def derivative_comparison() -> None:
     """The same solves with the NLP derivatives assembled from per-point pieces (the default,
-    :mod:`ascentopt.optimal.derivatives`) and with CasADi's AD of the whole NLP graph."""
-    print("\nNLP derivatives: structured (per-point pieces) versus CasADi AD of the whole graph")
+    :mod:`ascentopt.optimal.derivatives`) compiled and uncompiled (``ASCENTOPT_COMPILE=0``), and
+    with CasADi's AD of the whole NLP graph."""
+    print(f"\nNLP derivatives: per-point pieces compiled / uncompiled versus CasADi AD of the whole "
+          f"graph (fastest of {REPEAT})")
     print(f"{'mission':<16}{'derivatives':<13}{'build s':>9}{'solve s':>9}{'total s':>9}{'iter':>6}"
           f"{'s/iter':>9}  objective")
+    variants = (("compiled", True, "1"), ("uncompiled", True, "0"), ("casadi AD", False, "1"))
     for name in ("delta_iii", "thesis_300km"):
         rows = {}
-        for structured in (True, False):
+        for label, structured, compile_flag in variants:
             solve_module.STRUCTURED_DERIVATIVES = structured
+            previous = os.environ.get("ASCENTOPT_COMPILE")
+            os.environ["ASCENTOPT_COMPILE"] = compile_flag
             try:
                 problem, r, _, total = timed_solve(ROOT / "problems" / f"{name}.toml")
             finally:
                 solve_module.STRUCTURED_DERIVATIVES = True
-            label = "structured" if structured else "casadi AD"
+                if previous is None:
+                    os.environ.pop("ASCENTOPT_COMPILE")
+                else:
+                    os.environ["ASCENTOPT_COMPILE"] = previous
             rows[label] = (r.build_seconds, r.solve_seconds, total, r.solve_seconds / max(r.iterations, 1))
             print(f"{name:<16}{label:<13}{r.build_seconds:>9.3f}{r.solve_seconds:>9.3f}{total:>9.3f}"
                   f"{r.iterations:>6}{rows[label][3]:>9.4f}  {r.objective:.4f}")
-        new, old = rows["structured"], rows["casadi AD"]
-        print(f"{'':<16}{'ratio AD/str':<13}{old[0] / new[0]:>9.2f}{old[1] / new[1]:>9.2f}{old[2] / new[2]:>9.2f}"
-              f"{'':>6}{old[3] / new[3]:>9.2f}")
+        new = rows["compiled"]
+        for label in ("uncompiled", "casadi AD"):
+            old = rows[label]
+            print(f"{'':<16}{label + '/comp.':<13}{old[0] / new[0]:>9.2f}{old[1] / new[1]:>9.2f}"
+                  f"{old[2] / new[2]:>9.2f}{'':>6}{old[3] / new[3]:>9.2f}")
 
 
 def node_scaling(intervals: list[int]) -> None:
@@ -103,7 +124,9 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="fewer meshes in the scaling study")
     parser.add_argument("--skip-missions", action="store_true")
+    parser.add_argument("--repeat", type=int, default=REPEAT, help="solves per measurement (the fastest is printed)")
     args = parser.parse_args()
+    globals()["REPEAT"] = max(1, args.repeat)
     if not args.skip_missions:
         missions("hermite-simpson")
         missions("radau")

@@ -11,7 +11,7 @@ with the anchor (y0, s0, J0, H0) as new SX symbols. Differentiated with the anch
 then evaluated at y0 = y, s0 = s(y), J0 = s'(y), H0 = s''(y), the polynomial has exactly the
 spline's value, first and second derivatives, so derivatives of any expression built on it are
 the exact ones. Why: CasADi differentiates a call node direction by direction; the Hessian of one
-collocation point (12 inputs) otherwise holds 60 spline calls, with the anchors 11
+collocation point (12 inputs) otherwise holds 60 spline calls, with the anchors 13
 (:mod:`ascentopt.optimal.derivatives`).
 """
 
