@@ -9,19 +9,22 @@ of ``nlpsol``'s set-up time. Here the NLP is split instead into
 
     g(w) = G(w, phi(w)),    f(w) = F(w, phi(w)),
 
-where phi stacks the outputs of the per-point function (:func:`ascentopt.optimal.point.point_function`:
+where phi stacks the outputs of the point function (:func:`ascentopt.optimal.point.point_function`:
 dynamics and path outputs, the only expensive part) at every collocation point, and G, F are the
-cheap rest (collocation defects, path limits, linkage, insertion conditions, objective). With z_k = (x_k, u_k) the inputs of point k, P = d(phi)/dw (block-diagonal: one block per
-point, dphi_k/dz_k), L = lam_f F + lam_g' G, v = (w, phi) and mu = dL/dphi:
+cheap rest (collocation defects, path limits, linkage, insertion conditions, objective). With
+z_k = (x_k, u_k) the inputs of point k, P = d(phi)/dw (block-diagonal: one block dphi_k/dz_k per
+point), L = lam_f F + lam_g' G, v = (w, phi) and mu = dL/dphi:
 
     dg/dw   = G_w + G_phi P
     grad f  = F_w + P' F_phi
     hess L  = E' (d2L/dv2) E + sum_k d2(mu_k' phi_k)/dz_k2,      E = [I; P]
 
-The per-point Jacobian and the Hessian of the weighted outputs are SX functions of one point,
-built once per point function and mapped over the points. The result is the same exact Hessian
-Ipopt gets from CasADi's AD (tests/unit/test_structured_derivatives.py compares them); see
-``benchmarks/solve_times.py`` for what it saves.
+The rest's derivatives come from CasADi's MX AD (a small, call-free graph). The per-point
+Jacobian and Hessian of the weighted outputs are SX functions of one point, built once per vehicle
+(one for its burns, one for its coasts), compiled and cached (:mod:`ascentopt.optimal.compiled`),
+and mapped over the points. The result is the same exact Hessian Ipopt gets from CasADi's AD
+(tests/unit/test_structured_derivatives.py compares them); ``benchmarks/solve_times.py`` prints
+what it saves.
 """
 
 from __future__ import annotations
@@ -38,7 +41,6 @@ from ..models import splines
 from ..models.splines import SplineProxies
 from .compiled import compiled
 from .point import N_SETTINGS, point_function, point_outputs, point_settings
-
 
 
 @dataclass
@@ -61,15 +63,15 @@ class PointCall:
 
 
 #: the code that derives the per-point derivative functions (part of their cache key)
-_DERIVATION_SOURCE = "\n".join(Path(module.__file__).read_text() for module in (sys.modules[__name__], splines))
+_DERIVATION_SOURCE = "\n".join(Path(module.__file__).read_text()
+                               for module in (sys.modules[__name__], splines))
 
 
 class _PointDerivatives:
     """d(outputs)/dz and d2(mu' outputs)/dz2 of the point function, z = (x, u), for every burn
     (and for every coast) of a vehicle over its Earth and atmosphere: the phase's thrust, exit
-    area, mass flow, the units and the launch frame are inputs (:func:`ascentopt.optimal.point.point_settings`), so
-    one function (and one compiled library, :mod:`ascentopt.optimal.compiled`) serves all the
-    missions that fly those models.
+    area, mass flow, the units and the launch frame are inputs (:func:`point_settings`), so one
+    function (and one compiled library) serves all the missions that fly those models.
 
     Both are differentiated with the models' B-splines as second-order proxies about anchors
     (:mod:`ascentopt.models.splines`), then evaluated with the anchors at the point: the exact
