@@ -167,13 +167,17 @@ def _warm_up(problem, context, meshes, guess, progress) -> "_Round | None":
     coarse = initial_meshes(problem, min(COARSE_INTERVALS, meshes[0].intervals))
     if relaxed is problem and coarse == meshes:
         return None
-    warm = _solve_round(relaxed, dynamics, scheme, coarse, units, launch_state, symbolic, guess,
-                        verbose, options={})
-    progress.add_entry({"round": "warm-up (coarse mesh, no angle-of-attack limits)",
-                        "nodes": warm.nodes, "iterations": warm.iterations, "status": warm.status,
-                        "objective": _objective_value(relaxed, warm.phases, _payload(warm.nlp, warm.w))},
-                       warm.iterations, warm.solve_seconds, warm.build_seconds)
-    return warm if warm.converged else None
+    for options in ({}, WARM_UP_RETRY_OPTIONS):
+        warm = _solve_round(relaxed, dynamics, scheme, coarse, units, launch_state, symbolic, guess,
+                            verbose, options=options)
+        progress.add_entry({"round": "warm-up (coarse mesh, no angle-of-attack limits)"
+                                     + (", retried with Ipopt's barrier bound" if options else ""),
+                            "nodes": warm.nodes, "iterations": warm.iterations, "status": warm.status,
+                            "objective": _objective_value(relaxed, warm.phases, _payload(warm.nlp, warm.w))},
+                           warm.iterations, warm.solve_seconds, warm.build_seconds)
+        if warm.converged:
+            return warm
+    return None
 
 
 def _refinement_rounds(problem, context, meshes, guess, progress, refine: bool, first_options: dict,
@@ -316,6 +320,12 @@ NEW_BLOCKS_DUAL_OPTIONS = {"ipopt.mu_init": 1e-7}
 #: iterations (median 84 -> 78, worst 310 -> 148), the same outcomes; the 19 unreachable ones
 #: take 12 % longer to be found infeasible
 ADAPTIVE_MU_MAX = 1.0
+#: ... but the bounded barrier can also settle in a locally infeasible region from a poor guess:
+#: Delta III at 2 deg/s (``warm_starts.py --vehicle delta_iii --rate-limit 2``) to 488.9 km /
+#: 98 deg, 633.3 / 63.2 and 633.3 / 98 ended "infeasible" in 230-350 warm-up iterations, which
+#: Ipopt's own bound solves in 24-29 (and the other way round at 488.9 / 80.6). A warm-up that
+#: fails is retried once with it.
+WARM_UP_RETRY_OPTIONS = {"ipopt.mu_max": 1e5}
 
 
 def _make_solver(nlp, settings, verbose, start_options: dict):
