@@ -158,8 +158,8 @@ class _Run:
 def _warm_up(problem, context, meshes, guess, progress) -> "_Round | None":
     """From an interpolated or simulated guess: a coarse mesh, and no angle-of-attack limits
     (state constraints on the attitude, which such a guess may violate wildly). Ipopt converges
-    on that easy problem in a few dozen iterations; its solution (returned, None if it failed)
-    starts the real one."""
+    on that easy problem in a few dozen iterations; its solution (returned, None if it failed,
+    also when retried with ``WARM_UP_RETRY_OPTIONS``) starts the real one."""
     dynamics, scheme, units, launch_state, symbolic, verbose, _ = context
     relaxed = problem
     if _has_attitude_limits(problem):
