@@ -85,7 +85,7 @@ class PointMassDynamics:
     Z_L (downrange) in ECI, i.e. the transpose of :func:`ascentopt.frames.launch_frame_matrix`;
     the attitude angles are measured in it (:func:`ascentopt.frames.body_axis_from_pitch_yaw`:
     pitch in the launch plane from downrange toward up, yaw out of the plane). It may be a 3x3
-    SX symbol (one derivative function for every launch azimuth, :mod:`ascentopt.optimal.derivatives`).
+    SX symbol (one NLP point function for every launch azimuth, :mod:`ascentopt.optimal.point`).
     """
 
     def __init__(self, earth, atmosphere, aero, reference_area: float, launch_frame):
