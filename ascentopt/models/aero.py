@@ -56,7 +56,7 @@ import casadi
 import numpy as np
 
 from ascentopt.errors import ModelError
-from ascentopt.models.splines import call_spline, recording
+from ascentopt.models.splines import call_spline
 
 __all__ = [
     "AerodynamicModel",
@@ -547,7 +547,8 @@ class AeroTable:
         Floats give floats, numpy arrays give arrays (broadcast), CasADi symbols give
         expressions (one call node per coefficient set; ``SX`` inputs are inlined).
         """
-        if recording() and isinstance(mach, casadi.SX) and mach.numel() == 1:
+        if all(isinstance(v, casadi.SX) and v.numel() == 1 for v in (mach, total_alpha)):
+            # one point: the expressions themselves, so their spline calls go through call_spline
             axial_on, axial_off, normal, moment = self._expressions(mach, total_alpha)
         else:
             axial_on, axial_off, normal, moment = _call_function_elementwise(

@@ -68,7 +68,7 @@ import numpy as np
 
 from ..constants import G0, US76_GAMMA, US76_GAS_CONSTANT, US76_SEA_LEVEL_MOLAR_MASS
 from ..errors import ModelError
-from .splines import call_spline, recording
+from .splines import call_spline
 
 __all__ = [
     "ATMOSPHERE_KINDS",
@@ -722,9 +722,10 @@ _SMOOTH_US76_QUANTITIES = ("log_density", "log_pressure", "temperature", "speed_
 
 @functools.lru_cache(maxsize=1)
 def _smooth_us76_model():
-    """Build the CasADi functions of SmoothUS76 once (module-level cache): ``"state"`` maps an
-    altitude to all four quantities through *one* four-output B-spline, and each quantity has
-    its own function too. One spline call per collocation point instead of three: CasADi
+    """Build the CasADi functions of SmoothUS76 once (module-level cache): *one* four-output
+    B-spline of all four quantities (``"spline"``, continued beyond the grid by
+    :func:`_continued` with ``"ends"``), and a function per quantity. One spline call per
+    collocation point instead of three (:meth:`SmoothUS76.air_properties`): CasADi
     differentiates a call direction by direction, so every call costs again in each Jacobian
     and Hessian evaluation (``benchmarks/solve_times.py``)."""
     grid = _build_grid()
@@ -752,7 +753,6 @@ def _smooth_us76_model():
     expressions = _continued(spline(h), h, ends)
     functions = {name: ca.Function(f"us76_{name}", [h], [expression])
                  for name, expression in zip(_SMOOTH_US76_QUANTITIES, expressions)}
-    functions["state"] = ca.Function("us76_state", [h], [ca.vertcat(*expressions)])
     functions["spline"] = spline
     functions["ends"] = ends
     functions["grid"] = grid
@@ -834,11 +834,8 @@ class SmoothUS76:
         """(density, pressure, speed of sound) from one spline evaluation (see :func:`air_properties`)."""
         if not isinstance(altitude, (ca.SX, ca.MX)) or altitude.numel() != 1:
             return self.density(altitude), self.pressure(altitude), self.speed_of_sound(altitude)
-        if recording():
-            values = call_spline(self._functions["spline"], altitude)
-            log_density, log_pressure, _, speed_of_sound = _continued(values, altitude, self._functions["ends"])
-        else:
-            log_density, log_pressure, _, speed_of_sound = ca.vertsplit(self._functions["state"](altitude))
+        values = call_spline(self._functions["spline"], altitude)
+        log_density, log_pressure, _, speed_of_sound = _continued(values, altitude, self._functions["ends"])
         return ca.exp(log_density), ca.exp(log_pressure), speed_of_sound
 
     def temperature(self, altitude):

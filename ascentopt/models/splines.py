@@ -31,11 +31,6 @@ def call_spline(function: ca.Function, argument):
     return function(argument)
 
 
-def recording() -> bool:
-    """True inside :class:`SplineProxies` (models then take the path through :func:`call_spline`)."""
-    return _active is not None
-
-
 @dataclass
 class _Anchor:
     function: ca.Function

@@ -36,11 +36,11 @@ from pathlib import Path
 import casadi as ca
 import numpy as np
 
-from ..dynamics.point_mass import N_CONTROLS, N_STATES, Propulsion
+from ..dynamics.point_mass import N_CONTROLS, N_STATES
 from ..models import splines
 from ..models.splines import SplineProxies
 from .compiled import compiled
-from .point import N_SETTINGS, point_function, point_outputs, point_settings
+from .point import N_SETTINGS, point_function, point_outputs
 
 
 @dataclass
@@ -48,18 +48,12 @@ class PointCall:
     """One phase's mapped call of its point function, as :func:`ascentopt.optimal.nlp.build_nlp` made it."""
 
     dynamics: object          # PointMassDynamics
-    propulsion: Propulsion
-    units: object             # CanonicalUnits
-    state_scale: tuple        # SI = NLP value * scale
+    burning: bool             # the burn (or the coast) point function
+    settings: np.ndarray      # the phase's settings (:func:`point_settings`)
     outputs: list             # the mapped call's outputs (MX, each rows x points)
     state_offset: int         # index in the NLP vector of the phase's first state
     control_offset: int       # ... and of its first control
     points: int
-
-    @property
-    def settings(self) -> np.ndarray:
-        """The phase's numbers the shared point function takes as inputs (:func:`point_settings`)."""
-        return point_settings(self.dynamics, self.propulsion, self.units, self.state_scale)
 
 
 #: the code that derives the per-point derivative functions (part of their cache key)
@@ -70,8 +64,9 @@ _DERIVATION_SOURCE = "\n".join(Path(module.__file__).read_text()
 class _PointDerivatives:
     """d(outputs)/dz and d2(mu' outputs)/dz2 of the point function, z = (x, u), for every burn
     (and for every coast) of a vehicle over its Earth and atmosphere: the phase's thrust, exit
-    area, mass flow, the units and the launch frame are inputs (:func:`point_settings`), so one
-    function (and one compiled library) serves all the missions that fly those models.
+    area, mass flow, the units and the launch frame are inputs
+    (:func:`ascentopt.optimal.point.point_settings`), so one function (and one compiled library)
+    serves all the missions that fly those models.
 
     Both are differentiated with the models' B-splines as second-order proxies about anchors
     (:mod:`ascentopt.models.splines`), then evaluated with the anchors at the point: the exact
@@ -84,7 +79,7 @@ class _PointDerivatives:
         x = ca.SX.sym("x", N_STATES)
         u = ca.SX.sym("u", N_CONTROLS)
         settings = ca.SX.sym("settings", N_SETTINGS)
-        burning = call.propulsion.burning
+        burning = call.burning
         values = point_function(call.dynamics, burning)
         self.rows = sum(values.numel_out(i) for i in range(values.n_out()))
 
@@ -118,7 +113,7 @@ class _PointDerivatives:
     def of(cls, call: PointCall) -> "_PointDerivatives":
         model = call.dynamics
         models = (model.earth, model.atmosphere, model.aero)
-        key = (*map(id, models), model.reference_area, call.propulsion.burning)
+        key = (*map(id, models), model.reference_area, call.burning)
         entry = cls._cache.get(key)
         if entry is None or any(a is not b for a, b in zip(entry[0], models)):
             if len(cls._cache) > 32:

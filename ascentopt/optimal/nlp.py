@@ -278,7 +278,8 @@ def build_nlp(problem, dynamics: PointMassDynamics, transcription: Transcription
             duration = V.add(f"duration[{p}]", (1, 1), phase.min_duration / T, phase.max_duration / T)[0]
 
         point = point_function(dynamics, propulsion.burning)
-        settings = ca.repmat(ca.DM(point_settings(dynamics, propulsion, units, state_scale)), 1, n)
+        phase_settings = point_settings(dynamics, propulsion, units, state_scale)
+        settings = ca.repmat(ca.DM(phase_settings), 1, n)
         solo = phase.burning[0] if len(phase.burning) == 1 else None
         if (("thrust", solo) in scale):
             # thrust x k_T, mass flow x k_T / k_I: the point function's throttle carries k_T (thrust
@@ -295,7 +296,7 @@ def build_nlp(problem, dynamics: PointMassDynamics, transcription: Transcription
             F = values[0]
             real_duration = duration
             if calls is not None:
-                calls.append((p, values, n))
+                calls.append((p, phase_settings, values, n))
         outputs = dict(zip(point.name_out()[1:], values[1:]))
         G.add(f"equations of motion in phase '{phase.name}'", ca.vertcat(*transcription.defects(X, U, F, mesh, duration)))
         for i, j in transcription.free_point_ties(mesh):
@@ -382,9 +383,9 @@ def build_nlp(problem, dynamics: PointMassDynamics, transcription: Transcription
     nlp.parameters = parameters
     if calls is not None:
         nlp.point_calls = [
-            PointCall(dynamics, blocks[p].propulsion, units, tuple(blocks[p].state_scale), values,
+            PointCall(dynamics, blocks[p].propulsion.burning, phase_settings, values,
                       nlp.offsets[f"states[{p}]"][0], nlp.offsets[f"controls[{p}]"][0], n)
-            for p, values, n in calls]
+            for p, phase_settings, values, n in calls]
     return nlp
 
 
