@@ -90,19 +90,32 @@ def _interval_parameters(phase: PhaseSolution, ends: list[int]) -> np.ndarray:
     return np.column_stack(columns)
 
 
-def local_errors(transcription, phases: list[PhaseSolution]) -> list[np.ndarray]:
-    """Per phase, per mesh interval: position error (m) at the interval end."""
+@dataclass
+class IntervalErrors:
+    """One phase's local errors: per mesh interval, re-integrated from the NLP state at its start."""
+
+    position: np.ndarray     # m, at the interval's end
+    velocity: np.ndarray     # m/s
+    end_times: np.ndarray    # s, of the interval ends
+
+
+def local_errors(transcription, phases: list[PhaseSolution]) -> list[IntervalErrors]:
+    """Per phase, per mesh interval: position and velocity errors at the interval end."""
     out = []
     for phase in phases:
         ends = boundary_points(phase.tau, phase.mesh)
+        end_times = phase.times[ends[1:]]
         if phase.duration <= 0:
-            out.append(np.zeros(phase.mesh.intervals))
+            zeros = np.zeros(phase.mesh.intervals)
+            out.append(IntervalErrors(zeros, zeros, end_times))
             continue
         integrator = _phase_integrator(transcription, phase).map(phase.mesh.intervals)
         scale = phase.state_scale[:, None]
         start = phase.states[:, ends[:-1]] / scale
         end = np.asarray(integrator(x0=start, p=_interval_parameters(phase, ends))["xf"]) * scale
-        out.append(np.linalg.norm(end[0:3] - phase.states[0:3, ends[1:]], axis=0))
+        miss = end - phase.states[:, ends[1:]]
+        out.append(IntervalErrors(np.linalg.norm(miss[0:3], axis=0), np.linalg.norm(miss[3:6], axis=0),
+                                  end_times))
     return out
 
 

@@ -1,9 +1,10 @@
 """``solve(problem)``: build the collocation NLP, solve it with Ipopt, check and refine the mesh.
 
 The loop: transcribe on the current meshes -> Ipopt (exact Hessian from CasADi) -> re-integrate
-each mesh interval with DOP853 -> split the intervals whose error exceeds the mission's
-``solver.mesh_tolerance_m`` -> re-solve warm-started from the previous solution, until the error is
-below tolerance or ``solver.max_mesh_refinements`` is used up.
+the optimal controls (:mod:`ascentopt.optimal.reintegrate`) -> split the intervals that make most
+of the miss (:mod:`ascentopt.optimal.refinement`) -> re-solve warm-started from the previous
+solution, until the error is below the mission's ``solver.mesh_tolerance_m`` and
+``solver.mesh_velocity_tolerance_m_s`` or ``solver.max_mesh_refinements`` is used up.
 """
 
 from __future__ import annotations
@@ -25,6 +26,7 @@ from .derivatives import structured_derivatives
 from .guess import PhaseTrajectory, TrajectoryGuess, default_guess, guess_to_vector
 from .multipliers import transfer_multipliers
 from .nlp import build_nlp
+from .refinement import refine_meshes
 from .reintegrate import PhaseSolution, global_errors, local_errors
 from .scaling import CanonicalUnits
 
@@ -214,9 +216,10 @@ def _refinement_rounds(problem, context, meshes, guess, progress, refine: bool, 
         entry.update(accuracy)
         if _accurate(accuracy, settings) or round_ == refinements:
             break
-        errors = local_errors(scheme, current.phases)
-        worst = max(float(e.max()) for e in errors)
-        meshes = [_refine(mesh, err, worst, settings.mesh_tolerance) for mesh, err in zip(meshes, errors)]
+        refined = refine_meshes(meshes, local_errors(scheme, current.phases), accuracy, settings)
+        if refined == meshes:       # no interval's error would shrink by splitting it
+            break
+        meshes = refined
         guess = trajectory_guess(current.phases, _payload(current.nlp, current.w), scheme)
         previous = current
     return _Run(current, accuracy, round_ + 1)
@@ -350,28 +353,6 @@ def _make_solver(nlp, settings, verbose, start_options: dict):
 def _accurate(accuracy: dict, settings) -> bool:
     return (accuracy["max_position_error_m"] <= settings.mesh_tolerance
             and accuracy["insertion_velocity_error_m_s"] <= settings.mesh_velocity_tolerance)
-
-
-#: intervals whose local error exceeds this share of the worst one are split ...
-_REFINE_SHARE = 0.25
-#: ... and so are those whose local error exceeds this share of the mission's mesh tolerance
-_REFINE_TOLERANCE_SHARE = 0.02
-
-
-def _refine(mesh: Mesh, errors: np.ndarray, worst: float, tolerance: float) -> Mesh:
-    """Split in two every interval whose local re-integration error is within a factor 4 of
-    the worst interval of the whole ascent (Hermite-Simpson's error falls 16-fold per halving),
-    or above 2 % of the mesh tolerance ``tolerance`` (m). The insertion error sums the local
-    errors of every interval, amplified by the flight after them: Delta III flown directly to
-    777.8 km at 80.6 deg had a worst local error of 16 m, many of 3 m, and still missed by 450 m
-    after six refinements of the worst few (17 m after four with both rules); four targets of
-    ``benchmarks/warm_starts.py --vehicle delta_iii --rate-limit 2`` that ended 7.6-51 m off
-    after four refinements now meet 10 m / 0.01 m/s. With Hermite-Simpson the shipped missions'
-    local errors stay below 0.8 m, where the first rule alone applies (meshes unchanged); with
-    Radau thesis_300km takes one more round (47 -> 52 iterations, 254 -> 281 nodes)."""
-    threshold = min(_REFINE_SHARE * worst, _REFINE_TOLERANCE_SHARE * tolerance)
-    marked = [k for k, e in enumerate(errors) if e >= threshold]
-    return mesh.split(marked, 2) if marked else mesh
 
 
 def _payload(nlp, w) -> float:

@@ -63,10 +63,18 @@ class Mesh:
 
     def split(self, marked: list[int], pieces: int = 2) -> "Mesh":
         """Split each marked interval into ``pieces`` equal parts."""
+        counts = [1] * self.intervals
+        for k in marked:
+            counts[k] = pieces
+        return self.subdivide(counts)
+
+    def subdivide(self, pieces) -> "Mesh":
+        """Split interval k into ``pieces[k]`` equal parts (1 keeps it)."""
         b = list(self.boundaries)
         new = set(b)
-        for k in marked:
-            new.update(np.linspace(b[k], b[k + 1], pieces + 1)[1:-1])
+        for k, n in enumerate(pieces):
+            if n > 1:
+                new.update(float(x) for x in np.linspace(b[k], b[k + 1], int(n) + 1)[1:-1])
         return Mesh(tuple(sorted(new)))
 
 

@@ -29,7 +29,7 @@ import shutil
 import pytest
 
 from ascentopt.errors import ProblemError
-from tests.conftest import PROBLEMS, load
+from tests.conftest import PROBLEMS, load, solved
 
 
 # -- CLI helper: `ascentopt study ...` as the command line runs it --------------------------------------
@@ -306,7 +306,7 @@ def test_sensitivity_parameters_are_opt_in(sensitivity_base):
     assert with_parameters.constraints.labels[:-9] == plain.constraints.labels
     # the parameters fixed at 1 change nothing: the same optimum as the plain NLP (85.99 kg)
     assert sensitivity_base.success
-    assert sensitivity_base.payload_mass == pytest.approx(85.9856, abs=2e-3)
+    assert sensitivity_base.payload_mass == pytest.approx(solved("thesis_300km").payload_mass, abs=2e-3)
 
 
 def test_sensitivities_match_finite_differences(sensitivity_base):

@@ -1,38 +1,85 @@
-"""Mesh refinement rule (ascentopt.optimal.solve._refine): which intervals are split."""
+"""Mesh refinement rule (ascentopt.optimal.refinement.refine_meshes): which intervals are split,
+and into how many pieces. Every expected mesh below is worked out by hand from the rule in the
+module's docstring (shares of the tolerances, scaled to the measured miss, n^3 per n pieces,
+target half the tolerances)."""
+
+from types import SimpleNamespace
 
 import numpy as np
 
-from ascentopt.optimal.solve import _refine
+from ascentopt.optimal.refinement import MAX_PIECES, refine_meshes
+from ascentopt.optimal.reintegrate import IntervalErrors
 from ascentopt.transcription.base import Mesh
 
-
-def split_intervals(before: Mesh, after: Mesh) -> list[int]:
-    """Indices of the intervals of ``before`` that ``after`` split in two."""
-    new = set(after.boundaries) - set(before.boundaries)
-    b = before.boundaries
-    return sorted(k for k in range(before.intervals) if any(b[k] < x < b[k + 1] for x in new))
+SETTINGS = SimpleNamespace(mesh_tolerance=10.0, mesh_velocity_tolerance=0.01)
 
 
-def test_intervals_near_the_worst_are_split():
+def pieces(before: Mesh, after: Mesh) -> list[int]:
+    """How many intervals of ``after`` each interval of ``before`` became."""
+    b = np.asarray(after.boundaries)
+    return [int(np.sum((b > lo - 1e-12) & (b < hi - 1e-12)))
+            for lo, hi in zip(before.boundaries[:-1], before.boundaries[1:])]
+
+
+def accuracy(position_m: float, velocity_m_s: float) -> dict:
+    return {"max_position_error_m": position_m, "insertion_velocity_error_m_s": velocity_m_s}
+
+
+def test_an_early_velocity_error_outweighs_a_larger_late_position_error():
+    # interval 0 ends 75 s before insertion: its 0.01 m/s grows into 0.75 m there, and it is the
+    # whole 0.01 m/s insertion miss; interval 3's 0.5 m is its own and small against 10 m.
+    # Shares (position, velocity): interval 0 (0.085, 1.0), interval 3 (0.05, 0); the measured
+    # miss (1.35 m, 0.01 m/s) equals their sums, so they are not rescaled. Two pieces bring
+    # interval 0 to (0.011, 0.125): the predicted miss (0.061, 0.125) is below half the tolerances.
+    mesh = Mesh.uniform(4)
+    errors = IntervalErrors(position=np.array([0.1, 0.0, 0.0, 0.5]), velocity=np.array([0.01, 0.0, 0.0, 0.0]),
+                            end_times=np.array([25.0, 50.0, 75.0, 100.0]))
+    (refined,) = refine_meshes([mesh], [errors], accuracy(1.35, 0.01), SETTINGS)
+    assert pieces(mesh, refined) == [2, 1, 1, 1]
+
+
+def test_many_intervals_of_a_few_metres_are_all_split():
+    # Delta III flown directly to 777.8 km at 80.6 deg: a worst local error of 16 m, many of 3 m,
+    # 450 m at insertion. Shares (1.6, 0.3, 0.05, 0.01, 0.32) scaled by 45 / 2.28 to
+    # (31.6, 5.9, 0.99, 0.20, 6.3): even with every interval in three pieces (a 27th each) the
+    # predicted miss is 1.67 tolerances, so every interval gets the most pieces a round allows
     mesh = Mesh.uniform(5)
-    errors = np.array([0.30, 0.05, 0.10, 0.01, 0.02])       # m; worst 0.3: a quarter is 0.075
-    refined = _refine(mesh, errors, 0.30, tolerance=10.0)
-    assert split_intervals(mesh, refined) == [0, 2]
-    assert refined.intervals == 7
+    errors = IntervalErrors(position=np.array([16.0, 3.0, 0.5, 0.1, 3.2]), velocity=np.zeros(5),
+                            end_times=np.full(5, 100.0))
+    (refined,) = refine_meshes([mesh], [errors], accuracy(450.0, 0.0), SETTINGS)
+    assert pieces(mesh, refined) == [MAX_PIECES] * 5
 
 
-def test_intervals_above_two_percent_of_the_tolerance_are_split_too():
-    # many intervals of a few metres add up to a miss far beyond the tolerance at insertion:
-    # 2 % of 10 m (0.2 m) marks them although they are far below a quarter of the worst
+def test_local_errors_are_scaled_to_the_measured_miss():
+    # the same local errors with a global miss of 12 m (they mostly cancel): scaled shares
+    # (0.84, 0.16, 0.03, 0.01, 0.17), 1.2 tolerances in all; two pieces of interval 0 (0.105)
+    # bring the prediction to 0.46
     mesh = Mesh.uniform(5)
-    errors = np.array([16.0, 3.0, 0.5, 0.1, 3.2])
-    refined = _refine(mesh, errors, 16.0, tolerance=10.0)
-    assert split_intervals(mesh, refined) == [0, 1, 2, 4]
-    # the worst of the whole ascent may lie in another phase
-    assert split_intervals(mesh, _refine(mesh, errors, 40.0, tolerance=10.0)) == [0, 1, 2, 4]
-    assert split_intervals(mesh, _refine(mesh, errors, 40.0, tolerance=1000.0)) == [0]
+    errors = IntervalErrors(position=np.array([16.0, 3.0, 0.5, 0.1, 3.2]), velocity=np.zeros(5),
+                            end_times=np.full(5, 100.0))
+    (refined,) = refine_meshes([mesh], [errors], accuracy(12.0, 0.0), SETTINGS)
+    assert pieces(mesh, refined) == [2, 1, 1, 1, 1]
+
+
+def test_the_worst_interval_may_lie_in_another_phase():
+    # phase 1 (ending at 200 s, the final time) holds the miss: shares 0.02 (phase 0) and 3.0,
+    # their sum the measured 3.02 tolerances; two pieces leave 3.0 / 8 + 0.02 = 0.395
+    first, second = Mesh.uniform(2), Mesh.uniform(2)
+    errors = [IntervalErrors(np.array([0.2, 0.0]), np.zeros(2), np.array([50.0, 100.0])),
+              IntervalErrors(np.array([0.0, 30.0]), np.zeros(2), np.array([150.0, 200.0]))]
+    refined = refine_meshes([first, second], errors, accuracy(30.2, 0.0), SETTINGS)
+    assert refined[0] is first
+    assert pieces(second, refined[1]) == [1, 2]
 
 
 def test_nothing_to_split_keeps_the_mesh():
     mesh = Mesh.uniform(4)
-    assert _refine(mesh, np.zeros(4), 1.0, tolerance=10.0) is mesh
+    errors = IntervalErrors(np.zeros(4), np.zeros(4), np.array([1.0, 2.0, 3.0, 4.0]))
+    (refined,) = refine_meshes([mesh], [errors], accuracy(20.0, 0.02), SETTINGS)
+    assert refined is mesh
+
+
+def test_subdivide_splits_each_interval_into_its_pieces():
+    mesh = Mesh((0.0, 0.5, 1.0))
+    assert mesh.subdivide([3, 1]).boundaries == (0.0, 0.5 / 3, 1.0 / 3, 0.5, 1.0)
+    assert mesh.split([1], 2).boundaries == (0.0, 0.5, 0.75, 1.0)
