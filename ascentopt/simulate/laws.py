@@ -14,9 +14,16 @@ class AttitudeProfile:
         self.trajectories = trajectories
 
     @classmethod
-    def from_result(cls, result) -> "AttitudeProfile":
-        return cls(result.raw["guess"].phases if "guess" in result.raw else
-                   [_trajectory_of(p) for p in result.raw["phases"]])
+    def from_result(cls, result, samples_per_step: int = 8) -> "AttitudeProfile":
+        """The attitude of an optimum (an :class:`ascentopt.results.AscentResult`), sampled
+        ``samples_per_step`` times between its points by its transcription's own polynomials.
+        Linear interpolation between the points alone left thesis_300km's replay 45 m and
+        0.13 m/s off at insertion on a mesh with 2 s between the points of stage 2; with these
+        samples 1.0 m and 0.003 m/s (Delta III: 1.4 m, 0.001 m/s)."""
+        from ..optimal.solve import trajectory_guess
+        transcription = result.raw["nlp"].transcription
+        guess = trajectory_guess(result.raw["phases"], result.payload_mass, transcription)
+        return cls([_resampled(t, samples_per_step) for t in guess.phases])
 
     def attitude(self, phase_index, time, state):
         trajectory = self.trajectories[phase_index]
@@ -29,6 +36,13 @@ class AttitudeProfile:
         return [lambda t, x, end=end: t - end]
 
 
-def _trajectory_of(phase_solution):
+def _resampled(trajectory, samples_per_step: int):
+    """``trajectory`` sampled between its points by its own interpolant (unchanged without one)."""
+    if trajectory.interpolant is None or trajectory.time.size < 2:
+        return trajectory
     from ..optimal.guess import PhaseTrajectory
-    return PhaseTrajectory(phase_solution.times, phase_solution.states, phase_solution.controls)
+    times = np.unique(trajectory.time)
+    fractions = np.arange(samples_per_step) / samples_per_step
+    dense = np.concatenate([(times[:-1, None] + np.diff(times)[:, None] * fractions).ravel(), times[-1:]])
+    states, controls = trajectory.sample(dense)
+    return PhaseTrajectory(dense, states, controls)

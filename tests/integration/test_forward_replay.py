@@ -1,6 +1,8 @@
 """The forward simulator and the NLP share one set of equations: flying the optimum's attitude
-history open loop reproduces the optimum (differences come only from interpolating the attitude
-linearly between the 1 s samples)."""
+history open loop reproduces the optimum. The attitude is sampled between the NLP's points by the
+transcription's own polynomials (AttitudeProfile.from_result); what is left is the optimum's own
+discretisation error, which the mission's mesh tolerance bounds (10 m, 0.01 m/s at insertion).
+Measured: thesis_300km 1.0 m / 0.003 m/s, Delta III 1.4 m / 0.001 m/s."""
 
 import pytest
 
@@ -16,8 +18,9 @@ def test_open_loop_replay_of_the_optimum(name):
     a, b = result.insertion, flight.insertion
     assert b.time == pytest.approx(a.time, abs=1e-4)   # free phases end by root-finding on an event
     assert b.mass == pytest.approx(a.mass, abs=1e-3)
-    assert b.altitude == pytest.approx(a.altitude, abs=50.0)
-    assert b.speed == pytest.approx(a.speed, abs=0.1)
+    tolerances = load(name).solver
+    assert b.altitude == pytest.approx(a.altitude, abs=tolerances.mesh_tolerance)
+    assert b.speed == pytest.approx(a.speed, abs=tolerances.mesh_velocity_tolerance)
     # same series names as the optimizer's results
     assert set(flight.phases[0].series) == set(result.phases[0].series)
 
