@@ -37,7 +37,7 @@ __all__ = [
     "enu_matrix", "enu_basis_from_position", "launch_frame_matrix",
     "body_from_launch_matrix", "euler_from_matrix",
     "body_rates_from_euler_rates", "euler_rates_from_body_rates",
-    "body_axis_from_pitch_yaw", "pitch_yaw_from_body_axis",
+    "body_axis_from_pitch_yaw", "pitch_yaw_from_body_axis", "pitch_yaw_from_body_axes",
     "velocity_frame_angles", "velocity_frame_matrix",
     "heading_azimuth_from_north", "heading_from_azimuth",
     "angle_of_attack_and_sideslip",
@@ -246,10 +246,19 @@ def pitch_yaw_from_body_axis(body_x_axis):
 
     ``pitch = atan2(x_up, x_downrange)`` in (-pi, pi], ``yaw = atan2(x_Y, sqrt(x_up^2 + x_downrange^2))``.
     """
-    x = as_column_vector(body_x_axis)
-    pitch = ca.atan2(x[0], x[2])
-    yaw = ca.atan2(x[1], ca.sqrt(x[0] ** 2 + x[2] ** 2))
+    pitch, yaw = _pitch_yaw(as_column_vector(body_x_axis))
     return _scalar(pitch), _scalar(yaw)
+
+
+def pitch_yaw_from_body_axes(axes) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`pitch_yaw_from_body_axis` of every column of a 3 x n array of numbers, at once."""
+    pitch, yaw = _pitch_yaw(ca.DM(np.asarray(axes, dtype=float)))
+    return np.asarray(pitch, dtype=float).ravel(), np.asarray(yaw, dtype=float).ravel()
+
+
+def _pitch_yaw(x):
+    """(pitch, yaw) rows of the axes in the columns of ``x``."""
+    return ca.atan2(x[0, :], x[2, :]), ca.atan2(x[1, :], ca.sqrt(x[0, :] ** 2 + x[2, :] ** 2))
 
 
 # -- velocity frame -------------------------------------------------------------------------

@@ -20,7 +20,7 @@ from typing import Callable
 import numpy as np
 from scipy.interpolate import CubicSpline
 
-from ..frames import pitch_yaw_from_body_axis
+from ..frames import pitch_yaw_from_body_axes
 from ..orbit import OrbitalElements, state_from_elements
 
 #: share of a free coast's range [min, max] used as its guessed duration
@@ -165,12 +165,7 @@ def default_guess(problem, launch_state, launch_frame, samples_per_phase: int = 
         # body axis along the guessed velocity, vertical at lift-off
         blend = np.clip(t / 30.0, 0.0, 1.0)[:, None]
         axes = (1 - blend) * up + blend * velocities / np.linalg.norm(velocities, axis=1)[:, None]
-        axes_launch = axes @ frame                      # components in the launch frame
-        pitch, yaw = [], []
-        for a in axes_launch:
-            pa, ya = pitch_yaw_from_body_axis(a)
-            pitch.append(pa)
-            yaw.append(ya)
+        pitch, yaw = pitch_yaw_from_body_axes((axes @ frame).T)      # components in the launch frame
         states = np.vstack([positions.T, velocities.T, mass, pitch, yaw])
         rates = np.vstack([np.gradient(states[7], t), np.gradient(states[8], t), np.ones_like(t)])
         if problem.launch_site.azimuth is not None:
