@@ -4,12 +4,14 @@
     python benchmarks/solve_times.py --quick    # fewer points in the scaling study
     python benchmarks/solve_times.py --repeat 5 # solves per measurement (default 3; the fastest is printed)
 
-Prints, per mission: load, build (graph + Ipopt set-up) and solve seconds, Ipopt iterations,
+Prints, per mission: load, build (graph + Ipopt set-up) and solve seconds, the total of the
+fastest and of the first solve in the process, Ipopt iterations,
 objective, node count; the same Delta III solve with the NLP graph built in MX (mapped per-point
 dynamics, the default) and in SX (everything inlined), side by side with their ratio; and the
 solve time of Delta III on meshes from about 100 to 3200 nodes with the fitted exponent of
 time ~ nodes^p; and Delta III and thesis_300km with the NLP derivatives assembled from per-point
-pieces (the default), compiled and not, against CasADi's AD of the whole graph. Timings on a shared machine are noisy: compare within one run.
+pieces (the default), compiled and not, against CasADi's AD of the whole graph; and the mesh
+refinement rule's assumed accuracy gain per piece against alternatives (rounds, nodes, iterations). Timings on a shared machine are noisy: compare within one run.
 """
 
 from __future__ import annotations
@@ -22,6 +24,7 @@ from pathlib import Path
 import numpy as np
 
 import ascentopt
+from ascentopt.optimal import refinement
 from ascentopt.optimal import solve as solve_module
 from ascentopt.optimal.solve import solve
 
@@ -32,15 +35,22 @@ ROOT = Path(__file__).resolve().parents[1]
 REPEAT = 3
 
 
+#: total seconds of the first load-and-solve of each measurement: it also builds what later
+#: solves of the same vehicle find cached in the process (point functions, re-integrators)
+FIRST: dict = {}
+
+
 def timed_solve(path: Path, **options):
     """(problem, result, load s, total s) of the fastest of REPEAT load-and-solve runs."""
     best = None
-    for _ in range(REPEAT):
+    for run in range(REPEAT):
         t0 = time.perf_counter()
         problem = ascentopt.MissionProblem.from_toml(path)
         load = time.perf_counter() - t0
         result = solve(problem, **options)
         total = time.perf_counter() - t0
+        if run == 0:
+            FIRST["total"] = total
         if best is None or total < best[3]:
             best = (problem, result, load, total)
     return best
@@ -48,13 +58,13 @@ def timed_solve(path: Path, **options):
 
 def missions(transcription: str) -> None:
     print(f"\nshipped missions ({transcription}, mesh refinement on; fastest of {REPEAT})")
-    print(f"{'mission':<22}{'load s':>8}{'build s':>9}{'solve s':>9}{'total s':>9}{'iter':>6}"
+    print(f"{'mission':<22}{'load s':>8}{'build s':>9}{'solve s':>9}{'total s':>9}{'first s':>9}{'iter':>6}"
           f"{'nodes':>7}  {'objective':<26}status")
     for path in sorted((ROOT / "problems").glob("*.toml")):
         problem, r, load, total = timed_solve(path, transcription=transcription)
         objective = f"{r.objective:.4f} ({problem.objective})" if r.success else "-"
         print(f"{problem.name:<22}{load:>8.3f}{r.build_seconds:>9.3f}{r.solve_seconds:>9.3f}{total:>9.3f}"
-              f"{r.iterations:>6}{r.nodes:>7}  {objective:<26}{r.status}")
+              f"{FIRST['total']:>9.3f}{r.iterations:>6}{r.nodes:>7}  {objective:<26}{r.status}")
 
 
 def graph_comparison() -> None:
@@ -104,6 +114,26 @@ def derivative_comparison() -> None:
                   f"{old[2] / new[2]:>9.2f}{'':>6}{old[3] / new[3]:>9.2f}")
 
 
+def refinement_comparison() -> None:
+    """The mesh refinement rule (:mod:`ascentopt.optimal.refinement`) with its counted accuracy
+    gain per piece (n^order) and most pieces per round: the default against the alternatives."""
+    print(f"\nmesh refinement: an interval in n pieces counted n^order times more accurate, at most "
+          f"'pieces' per round (fastest of {REPEAT})")
+    print(f"{'mission':<22}{'order':>6}{'pieces':>7}{'rounds':>7}{'nodes':>7}{'iter':>6}{'total s':>9}  objective")
+    default = (refinement.ASSUMED_ORDER, refinement.MAX_PIECES)
+    for name in ("thesis_300km", "thesis_400km", "thesis_fraction_085"):
+        for order, pieces in (default, (2, 4), (4, 2), (2, 2)):
+            refinement.ASSUMED_ORDER, refinement.MAX_PIECES = order, pieces
+            try:
+                _, r, _, total = timed_solve(ROOT / "problems" / f"{name}.toml")
+            finally:
+                refinement.ASSUMED_ORDER, refinement.MAX_PIECES = default
+            rounds = sum(isinstance(h["round"], int) for h in r.mesh_history)
+            mark = " (default)" if (order, pieces) == default else ""
+            print(f"{name:<22}{order:>6}{pieces:>7}{rounds:>7}{r.nodes:>7}{r.iterations:>6}{total:>9.3f}  "
+                  f"{r.objective:.4f}{mark}")
+
+
 def node_scaling(intervals: list[int]) -> None:
     print("\nDelta III node scaling (Hermite-Simpson, no refinement)")
     print(f"{'intervals/phase':>16}{'nodes':>8}{'build s':>9}{'solve s':>9}{'iter':>6}{'s/iter':>9}  final mass kg")
@@ -131,6 +161,7 @@ def main() -> None:
         missions("hermite-simpson")
         missions("radau")
     derivative_comparison()
+    refinement_comparison()
     graph_comparison()
     node_scaling([12, 50, 100] if args.quick else [12, 25, 50, 100, 200, 400])
 

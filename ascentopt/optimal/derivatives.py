@@ -111,15 +111,14 @@ class _PointDerivatives:
 
     @classmethod
     def of(cls, call: PointCall) -> "_PointDerivatives":
-        model = call.dynamics
-        models = (model.earth, model.atmosphere, model.aero)
-        key = (*map(id, models), model.reference_area, call.burning)
-        entry = cls._cache.get(key)
-        if entry is None or any(a is not b for a, b in zip(entry[0], models)):
+        # point functions are interned by content (ascentopt.optimal.point): one entry per vehicle
+        function = point_function(call.dynamics, call.burning)
+        entry = cls._cache.get(id(function))
+        if entry is None or entry[0] is not function:
             if len(cls._cache) > 32:
                 cls._cache.clear()
-            # keeps the models (and so their ids) alive
-            entry = cls._cache[key] = (models, cls(call))
+            # keeps the function (and so its id) alive
+            entry = cls._cache[id(function)] = (function, cls(call))
         return entry[1]
 
 

@@ -56,6 +56,12 @@ def point_outputs(dynamics: PointMassDynamics, burning: bool, x, u, settings) ->
     return {"xdot": xdot * time_unit / xs, **outputs}
 
 
+#: point functions by their serialisation: a mission loaded again builds equal models and gets
+#: the same Function back, so what is built from it (its derivatives, the re-integrators) is
+#: built once per process
+_INTERNED: dict[str, ca.Function] = {}
+
+
 @functools.lru_cache(maxsize=32)
 def point_function(dynamics: PointMassDynamics, burning: bool) -> ca.Function:
     """(x~, u~, settings) -> (d(x~)/d(t~), path outputs in SI), for every burn (``burning``) or
@@ -64,5 +70,8 @@ def point_function(dynamics: PointMassDynamics, burning: bool) -> ca.Function:
     u = ca.SX.sym("u", N_CONTROLS)
     settings = ca.SX.sym("settings", N_SETTINGS)
     outputs = point_outputs(dynamics, burning, x, u, settings)
-    return ca.Function(f"point_{'burn' if burning else 'coast'}", [x, u, settings], list(outputs.values()),
-                       ["x", "u", "settings"], list(outputs))
+    function = ca.Function(f"point_{'burn' if burning else 'coast'}", [x, u, settings],
+                           list(outputs.values()), ["x", "u", "settings"], list(outputs))
+    if len(_INTERNED) > 32:
+        _INTERNED.clear()
+    return _INTERNED.setdefault(function.serialize(), function)

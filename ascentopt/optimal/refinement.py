@@ -3,10 +3,12 @@
 The mission's tolerances apply to the *global* errors: the whole ascent flown from lift-off with
 the optimal controls, against the NLP (``max_position_error_m`` at the mesh boundaries,
 ``insertion_velocity_error_m_s``). Re-integrating each interval from the NLP state at its start
-gives its *local* errors dr_k (m) and dv_k (m/s) at its end. The global miss is what the local
-errors grow into: a velocity error made at t_k becomes a position error dv_k (t_f - t_k) by the
-end of the flight, and arrives at insertion as a velocity error. So each interval gets two shares
-of the tolerances,
+gives its *local* errors dr_k (m) and dv_k (m/s) at its end. Two rules, by the size of the miss:
+
+**A miss of up to 8 tolerances** (the usual last refinement) is closed in one round by a
+prediction. The global miss is what the local errors grow into: a velocity error made at t_k
+becomes a position error dv_k (t_f - t_k) by the end of the flight, and arrives at insertion as a
+velocity error. So each interval gets two shares of the tolerances,
 
     position share  s_r,k = (dr_k + dv_k (t_f - t_k)) / mesh_tolerance
     velocity share  s_v,k = dv_k / mesh_velocity_tolerance
@@ -14,21 +16,29 @@ of the tolerances,
 Their sums over-estimate the measured global errors (the local errors point different ways and
 partly cancel), so each is scaled by measured / sum. Then, one piece at a time, the interval whose
 scaled share is now largest gets one more piece, until the scaled sums predict global errors below
-half the tolerances. An interval in n pieces is counted as n^3 times more accurate, and gets at
-most 3 pieces per round. Where the trajectory is smooth Hermite-Simpson's local error falls as
-n^4; across the corner where a rate or attitude limit starts or ends it falls more slowly
-(thesis_300km's pitch-over intervals, split in two, went from 0.022-0.032 m/s to two halves of
-0.005-0.006 m/s each: a factor 2-3). Counted as n^2 with up to 4 pieces, thesis_400km's first
-refinement went from 167 to 653 nodes where 329 were plenty; as n^4 with 2 pieces, thesis_300km
-needed two refinements (``python benchmarks/solve_times.py`` compares them).
+half the tolerances (at most 3 pieces per interval, at most twice the intervals per round). An
+interval in n pieces is counted as n^3 times more accurate: where the trajectory is smooth
+Hermite-Simpson's local error falls as n^4, but across the corner where a rate or attitude limit
+starts or ends it falls more slowly (thesis_300km's pitch-over intervals, split in two, went from
+0.022-0.032 m/s to two halves of 0.005-0.006 m/s each: a factor 2-3).
 
-Why shares and not local errors alone: on thesis_300km's first round the largest local position
-error was 0.35 m and the global miss 10.7 m / 0.026 m/s: four intervals with 0.02-0.03 m/s local
-velocity errors, flown 250-500 s more, made most of it. Splitting by local position error took
-two more rounds (14 then 36 nodes added); these shares find those intervals in one. And many
-intervals of a few metres (Delta III flown directly to 777.8 km at 80.6 deg: a worst local
-error of 16 m, many of 3 m) add up to a miss of hundreds of metres which splitting only the worst
-few never removes; summing the shares marks all of them.
+Why shares and not the local position errors: on thesis_300km's first round the largest local
+position error was 0.35 m and the global miss 10.7 m / 0.026 m/s. Four pitch-over intervals with
+0.02-0.03 m/s local velocity errors, flown 400 s more, made most of it. Splitting by local position
+error took two more rounds (14 then 36 nodes added); the shares find those intervals in one.
+
+**A larger miss** (a first round on a coarse mesh) is approached by halving the intervals whose
+local position error is within a factor 4 of the worst of the ascent or above 2 % of the mesh
+tolerance. Halving the worst few removed far more than the prediction counts (thesis 400 km planar
+at 30 deg: 124.6 m -> 3.6 m from 18 intervals, a factor 35 where n^3 counts 8), and the prediction
+refined everything: 167 -> 329 nodes on thesis_400km, where halving got by with 229 in two rounds. The shares in this rule
+took thesis_400km to 223 nodes in one round, but the yaw-steering payload-map neighbours then warm
+started from the finer planar seed meshes ran out of iterations (tests/integration/test_studies.py),
+so it stays on the local position errors. The 2 % rule: many intervals of a few metres (Delta III
+flown directly to 777.8 km at 80.6 deg: a worst local error of 16 m, many of 3 m) add up to a miss
+of hundreds of metres which splitting only the worst few never removes.
+
+``python benchmarks/solve_times.py`` compares the prediction's constants.
 """
 
 from __future__ import annotations
@@ -40,27 +50,52 @@ import numpy as np
 from ..transcription import Mesh
 from .reintegrate import IntervalErrors
 
+#: a miss up to this many times the tolerances is closed in one round by the prediction; a
+#: larger one is approached by halving the worst intervals
+PREDICTED_MISS_LIMIT = 8.0
 #: the refined mesh must bring the predicted global errors below this share of the tolerances
 TARGET_SHARE = 0.5
 #: an interval split in n pieces is counted as n^ASSUMED_ORDER times more accurate
 ASSUMED_ORDER = 3
 #: most pieces an interval is split into in one round
 MAX_PIECES = 3
+#: most intervals after a round, per interval before it
+MAX_GROWTH = 2.0
+#: halving: the intervals whose local position error is within this factor of the worst ...
+WORST_SHARE = 0.25
+#: ... or above this share of the mesh tolerance
+TOLERANCE_SHARE = 0.02
 
 
 def refine_meshes(meshes: list[Mesh], errors: list[IntervalErrors], accuracy: dict, settings) -> list[Mesh]:
     """The phases' meshes with the intervals that make most of the global miss ``accuracy``
     (:func:`ascentopt.optimal.reintegrate.global_errors`) split; ``errors`` their local errors,
     ``settings`` the mission's ``[solver]`` (tolerances)."""
+    measured = (accuracy["max_position_error_m"] / settings.mesh_tolerance,
+                accuracy["insertion_velocity_error_m_s"] / settings.mesh_velocity_tolerance)
+    if max(measured) > PREDICTED_MISS_LIMIT:
+        pieces = _halve_the_worst(errors, settings.mesh_tolerance)
+    else:
+        pieces = _predicted_pieces(_shares(errors, measured, settings))
+    return [mesh.subdivide([pieces[(p, k)] for k in range(mesh.intervals)])
+            if any(pieces[(p, k)] > 1 for k in range(mesh.intervals)) else mesh
+            for p, mesh in enumerate(meshes)]
+
+
+def _shares(errors: list[IntervalErrors], measured: tuple[float, float], settings) -> dict:
+    """(phase, interval) -> its scaled (position, velocity) shares of the tolerances."""
     final_time = max(float(e.end_times[-1]) for e in errors if e.end_times.size)
     position_shares = [(e.position + e.velocity * (final_time - e.end_times)) / settings.mesh_tolerance
                        for e in errors]
     velocity_shares = [e.velocity / settings.mesh_velocity_tolerance for e in errors]
-    scales = (_calibration(accuracy["max_position_error_m"] / settings.mesh_tolerance, position_shares),
-              _calibration(accuracy["insertion_velocity_error_m_s"] / settings.mesh_velocity_tolerance,
-                           velocity_shares))
-    shares = {(p, k): np.array([scales[0] * position_shares[p][k], scales[1] * velocity_shares[p][k]])
-              for p, e in enumerate(errors) for k in range(e.position.size)}
+    scales = (_calibration(measured[0], position_shares), _calibration(measured[1], velocity_shares))
+    return {(p, k): np.array([scales[0] * position_shares[p][k], scales[1] * velocity_shares[p][k]])
+            for p, e in enumerate(errors) for k in range(e.position.size)}
+
+
+def _predicted_pieces(shares: dict) -> dict:
+    """Pieces per interval, one at a time to the interval whose share is now largest, until the
+    predicted miss is below TARGET_SHARE (or the round's growth is used up)."""
     pieces = {interval: 1 for interval in shares}
     predicted = sum(shares.values(), np.zeros(2))
 
@@ -70,17 +105,25 @@ def refine_meshes(meshes: list[Mesh], errors: list[IntervalErrors], accuracy: di
     # largest current share first; the heap holds (-share, interval) and is refreshed on each split
     heap = [(-float(max(share)), interval) for interval, share in shares.items() if max(share) > 0.0]
     heapq.heapify(heap)
-    while heap and max(predicted) > TARGET_SHARE:
+    budget = int(MAX_GROWTH * len(shares)) - len(shares)        # intervals a round may add
+    while heap and max(predicted) > TARGET_SHARE and budget > 0:
         _, interval = heapq.heappop(heap)
+        budget -= 1
         before = now(interval)
         pieces[interval] += 1
         predicted = predicted - before + now(interval)
         if pieces[interval] < MAX_PIECES:
             heapq.heappush(heap, (-float(max(now(interval))), interval))
-    return [mesh.subdivide([pieces[(p, k)] for k in range(mesh.intervals)])
-            if any(pieces[(p, k)] > 1 for k in range(mesh.intervals)) else mesh
-            for p, mesh in enumerate(meshes)]
+    return pieces
 
+
+def _halve_the_worst(errors: list[IntervalErrors], tolerance: float) -> dict:
+    """Two pieces for every interval whose local position error is within WORST_SHARE of the
+    worst of the ascent or above TOLERANCE_SHARE of the mesh tolerance ``tolerance`` (m)."""
+    worst = max(float(e.position.max()) for e in errors if e.position.size)
+    threshold = min(WORST_SHARE * worst, TOLERANCE_SHARE * tolerance)
+    return {(p, k): 2 if error > 0.0 and error >= threshold else 1
+            for p, e in enumerate(errors) for k, error in enumerate(e.position)}
 
 def _calibration(measured: float, shares: list[np.ndarray]) -> float:
     """measured / (sum of the shares): what turns the shares into a prediction of the global error."""

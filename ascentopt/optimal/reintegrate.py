@@ -26,7 +26,7 @@ _TOLERANCE = 1e-12
 
 @dataclass
 class PhaseSolution:
-    """One phase of an NLP solution in SI."""
+    """One phase of an NLP solution in SI, with the NLP's own model of it."""
 
     name: str
     mesh: object
@@ -35,13 +35,22 @@ class PhaseSolution:
     duration: float
     states: np.ndarray       # N_STATES x n
     controls: np.ndarray     # N_CONTROLS x n
-    rhs: object              # casadi Function (x, u) -> xdot, SI
-    state_scale: np.ndarray  # scaling used by the integrator (SI = scaled * scale)
+    point: ca.Function       # the NLP's point function (ascentopt.optimal.point): scaled in and out
+    settings: np.ndarray     # the phase's settings vector for it
+    state_scale: np.ndarray  # SI state = scaled * state_scale
+    control_scale: np.ndarray
+    time_unit: float         # s per unit of the point function's time
     mass_drop_after: float   # kg, jettisoned at the end of the phase
 
     @property
     def times(self) -> np.ndarray:
         return self.start_time + self.tau * self.duration
+
+    def slopes(self) -> np.ndarray:
+        """d(state)/dt (SI, per second) at the points."""
+        xdot = self.point.call([self.states / self.state_scale[:, None],
+                                self.controls / self.control_scale[:, None], self.settings])[0]
+        return np.asarray(xdot) * self.state_scale[:, None] / self.time_unit
 
 
 def boundary_points(tau: np.ndarray, mesh) -> list[int]:
@@ -50,15 +59,16 @@ def boundary_points(tau: np.ndarray, mesh) -> list[int]:
 
 
 @functools.lru_cache(maxsize=64)
-def _interval_integrator(rhs: ca.Function, state_scale: tuple, nodes: tuple) -> ca.Function:
-    """CVODES over one mesh interval in normalised time s in [0, 1]:
-    dx~/ds = h f(x~ * scale, u(s)) / scale, u the Lagrange polynomial through the interval's
-    control points at ``nodes``; parameters p = [h (s), control points (column-major)]."""
-    n_x, n_u = rhs.size1_in(0), rhs.size1_in(1)
-    scale = ca.DM(state_scale)
+def _interval_integrator(point: ca.Function, nodes: tuple) -> ca.Function:
+    """CVODES over one mesh interval in normalised time s in [0, 1], in the point function's
+    scaled states x~ and time: dx~/ds = h f~(x~, u~(s), settings), u~ the Lagrange polynomial
+    through the interval's scaled control points at ``nodes``; parameters p = [h, settings,
+    control points (column-major)]. One integrator serves every phase the point function serves."""
+    n_x, n_u, n_settings = point.size1_in(0), point.size1_in(1), point.size1_in(2)
     x = ca.MX.sym("x", n_x)
     s = ca.MX.sym("s")
     h = ca.MX.sym("h")
+    settings = ca.MX.sym("settings", n_settings)
     points = ca.MX.sym("u", n_u, len(nodes))
     control = 0
     for j, c_j in enumerate(nodes):
@@ -67,8 +77,8 @@ def _interval_integrator(rhs: ca.Function, state_scale: tuple, nodes: tuple) -> 
             if m != j:
                 basis = basis * (s - c_m) / (c_j - c_m)
         control = control + points[:, j] * basis
-    ode = h * rhs(x * scale, control) / scale
-    dae = {"x": x, "p": ca.vertcat(h, ca.vec(points)), "t": s, "ode": ode}
+    ode = h * point.call([x, control, settings])[0]
+    dae = {"x": x, "p": ca.vertcat(h, settings, ca.vec(points)), "t": s, "ode": ode}
     # variable-order Adams with functional iteration: the ascent is not stiff, and at this
     # tolerance Adams (orders to 12) takes far fewer steps than CVODES's default BDF (orders to
     # 5) and needs no Jacobian. thesis_300km's optimum: a global pass 90 -> 42 ms, a local pass
@@ -78,14 +88,22 @@ def _interval_integrator(rhs: ca.Function, state_scale: tuple, nodes: tuple) -> 
     return ca.integrator("reintegrate", "cvodes", dae, 0.0, 1.0, options)
 
 
-def _phase_integrator(transcription, phase: PhaseSolution):
+@functools.lru_cache(maxsize=256)
+def _phase_integrators(point: ca.Function, nodes: tuple, intervals: int) -> tuple[ca.Function, ca.Function]:
+    """(every interval from its own start, mapped; the intervals one after another, mapaccum)."""
+    integrator = _interval_integrator(point, nodes)
+    return integrator.map(intervals), integrator.mapaccum(intervals)
+
+
+def _integrators(transcription, phase: PhaseSolution):
     nodes = tuple(float(c) for c in transcription.interval_control_nodes())
-    return _interval_integrator(phase.rhs, tuple(float(v) for v in phase.state_scale), nodes)
+    return _phase_integrators(phase.point, nodes, phase.mesh.intervals)
 
 
 def _interval_parameters(phase: PhaseSolution, ends: list[int]) -> np.ndarray:
-    widths = np.diff(np.asarray(phase.mesh.boundaries)) * phase.duration
-    columns = [np.concatenate([[widths[k]], phase.controls[:, ends[k]:ends[k + 1] + 1].ravel(order="F")])
+    widths = np.diff(np.asarray(phase.mesh.boundaries)) * phase.duration / phase.time_unit
+    controls = phase.controls / phase.control_scale[:, None]
+    columns = [np.concatenate([[widths[k]], phase.settings, controls[:, ends[k]:ends[k + 1] + 1].ravel(order="F")])
                for k in range(len(ends) - 1)]
     return np.column_stack(columns)
 
@@ -109,7 +127,7 @@ def local_errors(transcription, phases: list[PhaseSolution]) -> list[IntervalErr
             zeros = np.zeros(phase.mesh.intervals)
             out.append(IntervalErrors(zeros, zeros, end_times))
             continue
-        integrator = _phase_integrator(transcription, phase).map(phase.mesh.intervals)
+        integrator, _ = _integrators(transcription, phase)
         scale = phase.state_scale[:, None]
         start = phase.states[:, ends[:-1]] / scale
         end = np.asarray(integrator(x0=start, p=_interval_parameters(phase, ends))["xf"]) * scale
@@ -126,14 +144,13 @@ def global_errors(transcription, phases: list[PhaseSolution]) -> dict[str, float
     for phase in phases:
         ends = boundary_points(phase.tau, phase.mesh)
         if phase.duration > 0:
-            integrator = _phase_integrator(transcription, phase)
-            parameters = _interval_parameters(phase, ends)
-            scale = phase.state_scale
-            for k in range(phase.mesh.intervals):
-                x = np.asarray(integrator(x0=x / scale, p=parameters[:, k])["xf"]).ravel() * scale
-                target = phase.states[:, ends[k + 1]]
-                max_position = max(max_position, float(np.linalg.norm(x[0:3] - target[0:3])))
-                max_velocity = max(max_velocity, float(np.linalg.norm(x[3:6] - target[3:6])))
+            _, flight = _integrators(transcription, phase)
+            scale = phase.state_scale[:, None]
+            flown = np.asarray(flight(x0=x / phase.state_scale, p=_interval_parameters(phase, ends))["xf"]) * scale
+            targets = phase.states[:, ends[1:]]
+            max_position = max(max_position, float(np.linalg.norm(flown[0:3] - targets[0:3], axis=0).max()))
+            max_velocity = max(max_velocity, float(np.linalg.norm(flown[3:6] - targets[3:6], axis=0).max()))
+            x = flown[:, -1]
         x = x.copy()
         x[6] -= phase.mass_drop_after
     last = phases[-1].states[:, -1]

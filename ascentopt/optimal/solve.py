@@ -26,6 +26,7 @@ from .derivatives import structured_derivatives
 from .guess import PhaseTrajectory, TrajectoryGuess, default_guess, guess_to_vector
 from .multipliers import transfer_multipliers
 from .nlp import build_nlp
+from .point import point_function, point_settings
 from .refinement import refine_meshes
 from .reintegrate import PhaseSolution, global_errors, local_errors
 from .scaling import CanonicalUnits
@@ -379,7 +380,9 @@ def _phase_solutions(nlp, w) -> list[PhaseSolution]:
         else:
             duration = float(block.duration) * units.time
         out.append(PhaseSolution(block.name, block.mesh, block.tau, start, duration, X, U,
-                                 nlp.dynamics.rhs_function(block.propulsion), block.state_scale, 0.0))
+                                 point_function(nlp.dynamics, block.propulsion.burning),
+                                 point_settings(nlp.dynamics, block.propulsion, units, block.state_scale),
+                                 block.state_scale, units.control_scale, units.time, 0.0))
         start += duration
     for this, nxt in zip(out[:-1], out[1:]):
         this.mass_drop_after = float(this.states[6, -1] - nxt.states[6, 0])
@@ -398,7 +401,7 @@ def _interpolant(phase: PhaseSolution, transcription):
     """times -> (states, controls) of ``phase`` by the transcription's own polynomials."""
     if phase.duration <= 0:
         return None
-    slopes = np.asarray(phase.rhs(phase.states, phase.controls))
+    slopes = phase.slopes()
 
     def sample(times):
         tau = (np.asarray(times, float) - phase.start_time) / phase.duration

@@ -1,7 +1,7 @@
-"""Mesh refinement rule (ascentopt.optimal.refinement.refine_meshes): which intervals are split,
-and into how many pieces. Every expected mesh below is worked out by hand from the rule in the
-module's docstring (shares of the tolerances, scaled to the measured miss, n^3 per n pieces,
-target half the tolerances)."""
+"""Mesh refinement rules (ascentopt.optimal.refinement.refine_meshes): which intervals are split,
+and into how many pieces. Every expected mesh below is worked out by hand from the rules in the
+module's docstring: up to 8 tolerances, shares of the tolerances scaled to the measured miss, n^3
+per n pieces, target half the tolerances; beyond, halving the worst local position errors."""
 
 from types import SimpleNamespace
 
@@ -38,16 +38,30 @@ def test_an_early_velocity_error_outweighs_a_larger_late_position_error():
     assert pieces(mesh, refined) == [2, 1, 1, 1]
 
 
-def test_many_intervals_of_a_few_metres_are_all_split():
+def test_a_large_miss_halves_the_worst_and_every_interval_of_metres():
     # Delta III flown directly to 777.8 km at 80.6 deg: a worst local error of 16 m, many of 3 m,
-    # 450 m at insertion. Shares (1.6, 0.3, 0.05, 0.01, 0.32) scaled by 45 / 2.28 to
-    # (31.6, 5.9, 0.99, 0.20, 6.3): even with every interval in three pieces (a 27th each) the
-    # predicted miss is 1.67 tolerances, so every interval gets the most pieces a round allows
+    # 450 m at insertion (45 tolerances): halving, with the threshold min(16 / 4, 2 % of 10 m) =
+    # 0.2 m; only the 0.1 m interval stays
     mesh = Mesh.uniform(5)
     errors = IntervalErrors(position=np.array([16.0, 3.0, 0.5, 0.1, 3.2]), velocity=np.zeros(5),
                             end_times=np.full(5, 100.0))
     (refined,) = refine_meshes([mesh], [errors], accuracy(450.0, 0.0), SETTINGS)
-    assert pieces(mesh, refined) == [MAX_PIECES] * 5
+    assert pieces(mesh, refined) == [2, 2, 2, 1, 2]
+    # local errors all far below 2 % of the tolerance: within a factor 4 of the worst (0.075 m)
+    errors = IntervalErrors(position=np.array([0.30, 0.05, 0.10, 0.01, 0.02]), velocity=np.zeros(5),
+                            end_times=np.full(5, 100.0))
+    (refined,) = refine_meshes([mesh], [errors], accuracy(0.0, 0.09), SETTINGS)
+    assert pieces(mesh, refined) == [2, 1, 2, 1, 1]
+
+
+def test_a_dominant_interval_gets_up_to_three_pieces():
+    # one interval holds a 6-tolerance miss (shares scaled to 6.0): two pieces leave 6 / 8 = 0.75,
+    # three 6 / 27 = 0.22 < 0.5
+    mesh = Mesh.uniform(3)
+    errors = IntervalErrors(position=np.array([0.0, 60.0, 0.0]), velocity=np.zeros(3),
+                            end_times=np.array([100.0, 200.0, 300.0]))
+    (refined,) = refine_meshes([mesh], [errors], accuracy(60.0, 0.0), SETTINGS)
+    assert pieces(mesh, refined) == [1, MAX_PIECES, 1]
 
 
 def test_local_errors_are_scaled_to_the_measured_miss():
