@@ -48,9 +48,16 @@ class PhaseSolution:
 
     def slopes(self) -> np.ndarray:
         """d(state)/dt (SI, per second) at the points."""
-        xdot = self.point.call([self.states / self.state_scale[:, None],
-                                self.controls / self.control_scale[:, None], self.settings])[0]
-        return np.asarray(xdot) * self.state_scale[:, None] / self.time_unit
+        return np.asarray(self._point_values()[0]) * self.state_scale[:, None] / self.time_unit
+
+    def outputs(self) -> dict[str, np.ndarray]:
+        """The path outputs (altitude, air speed, ..., SI) at the points, by name."""
+        values = self._point_values()[1:]
+        return {name: np.asarray(v).ravel() for name, v in zip(self.point.name_out()[1:], values)}
+
+    def _point_values(self) -> list:
+        return self.point.call([self.states / self.state_scale[:, None],
+                                self.controls / self.control_scale[:, None], self.settings])
 
 
 def boundary_points(tau: np.ndarray, mesh) -> list[int]:

@@ -10,12 +10,17 @@ import numpy as np
 from ..constants import G0
 
 
-def phase_series(problem, dynamics, propulsion, times, states, controls) -> dict[str, np.ndarray]:
-    """Series named as in :data:`ascentopt.results.SERIES_UNITS` for one phase."""
+def phase_series(problem, dynamics, propulsion, times, states, controls,
+                 outputs: dict | None = None) -> dict[str, np.ndarray]:
+    """Series named as in :data:`ascentopt.results.SERIES_UNITS` for one phase; ``outputs``: the
+    model's path outputs at the samples when the caller has them (an NLP solution does), else
+    they are evaluated here."""
     earth = problem.earth
-    outputs = dynamics.outputs_function(propulsion)
-    values = outputs.map(states.shape[1])(states, controls)
-    named = {k: np.asarray(v).ravel() for k, v in zip(outputs.name_out(), values)}
+    named = outputs
+    if named is None:
+        function = dynamics.outputs_function(propulsion)
+        values = function.map(states.shape[1])(states, controls)
+        named = {k: np.asarray(v).ravel() for k, v in zip(function.name_out(), values)}
     r, v = states[0:3], states[3:6]
     radius = np.linalg.norm(r, axis=0)
     speed = np.linalg.norm(v, axis=0)

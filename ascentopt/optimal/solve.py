@@ -457,7 +457,8 @@ def _assemble(problem, nlp, w, solution, phases, status, success, message, itera
     earth = problem.earth
     results = []
     for block, ph in zip(nlp.phases, phases):
-        series = phase_series(problem, nlp.dynamics, block.propulsion, ph.times, ph.states, ph.controls)
+        series = phase_series(problem, nlp.dynamics, block.propulsion, ph.times, ph.states, ph.controls,
+                              outputs=ph.outputs())
         results.append(PhaseResult(ph.name, ph.start_time, ph.start_time + ph.duration, series))
     last = phases[-1]
     insertion = make_insertion(earth, last.start_time + last.duration, last.states[:, -1])
