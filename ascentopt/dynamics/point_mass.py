@@ -154,21 +154,6 @@ class PointMassDynamics:
 
     # -- compiled functions (built once per propulsion setting) ------------------------------
     @functools.lru_cache(maxsize=64)
-    def rhs_function(self, propulsion: Propulsion) -> ca.Function:
-        x = ca.SX.sym("x", N_STATES)
-        u = ca.SX.sym("u", N_CONTROLS)
-        return ca.Function("rhs", [x, u], [self.derivatives(x, u, propulsion)], ["x", "u"], ["xdot"])
-
-    @functools.lru_cache(maxsize=64)
-    def point_function(self, propulsion: Propulsion) -> ca.Function:
-        """(x, u) -> (xdot, altitude, air_speed, mach, dynamic_pressure, alpha, q_alpha,
-        axial_acceleration, thrust), SI: what the NLP needs at one collocation point."""
-        x = ca.SX.sym("x", N_STATES)
-        u = ca.SX.sym("u", N_CONTROLS)
-        xdot, out = self.evaluate(x, u, propulsion)
-        return ca.Function("point", [x, u], [xdot, *out.values()], ["x", "u"], ["xdot", *out.keys()])
-
-    @functools.lru_cache(maxsize=64)
     def outputs_function(self, propulsion: Propulsion) -> ca.Function:
         x = ca.SX.sym("x", N_STATES)
         u = ca.SX.sym("u", N_CONTROLS)

@@ -9,8 +9,10 @@ Two checks on the same model functions as the NLP:
   trusts, and the one the mesh tolerance applies to.
 
 The integrator is SUNDIALS CVODES through CasADi (variable-order Adams, relative and absolute
-tolerance 1e-12 on per-phase scaled states): it runs the same CasADi dynamics in compiled code,
-one call per mesh interval, with the control polynomial of the interval as a parameter.
+tolerance 1e-12 on per-phase scaled states). It integrates the NLP's own point function
+(:mod:`ascentopt.optimal.point`) with the phase's settings and the interval's control polynomial
+as parameters, so one integrator serves every burn (and one every coast) of a vehicle; the local
+check maps it over the intervals, the global one chains them (``mapaccum``), one call per phase.
 """
 
 from __future__ import annotations
