@@ -125,6 +125,7 @@ def _halve_the_worst(errors: list[IntervalErrors], tolerance: float) -> dict:
     return {(p, k): 2 if error > 0.0 and error >= threshold else 1
             for p, e in enumerate(errors) for k, error in enumerate(e.position)}
 
+
 def _calibration(measured: float, shares: list[np.ndarray]) -> float:
     """measured / (sum of the shares): what turns the shares into a prediction of the global error."""
     total = float(sum(s.sum() for s in shares))
