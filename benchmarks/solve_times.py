@@ -3,6 +3,7 @@
     python benchmarks/solve_times.py            # all missions + MX/SX comparison + node scaling
     python benchmarks/solve_times.py --quick    # fewer points in the scaling study
     python benchmarks/solve_times.py --repeat 5 # solves per measurement (default 3; the fastest is printed)
+    python benchmarks/solve_times.py --missions-only --repeat 11   # the shipped missions alone
 
 Prints, per mission: load, build (graph + Ipopt set-up) and solve seconds, the total of the
 fastest and of the first solve in the process, Ipopt iterations,
@@ -154,9 +155,14 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="fewer meshes in the scaling study")
     parser.add_argument("--skip-missions", action="store_true")
+    parser.add_argument("--missions-only", action="store_true",
+                        help="only the shipped missions with Hermite-Simpson (e.g. with --repeat 11)")
     parser.add_argument("--repeat", type=int, default=REPEAT, help="solves per measurement (the fastest is printed)")
     args = parser.parse_args()
     globals()["REPEAT"] = max(1, args.repeat)
+    if args.missions_only:
+        missions("hermite-simpson")
+        return
     if not args.skip_missions:
         missions("hermite-simpson")
         missions("radau")
