@@ -36,25 +36,21 @@ ROOT = Path(__file__).resolve().parents[1]
 REPEAT = 3
 
 
-#: total seconds of the first load-and-solve of each measurement: it also builds what later
-#: solves of the same vehicle find cached in the process (point functions, re-integrators)
-FIRST: dict = {}
-
-
 def timed_solve(path: Path, **options):
-    """(problem, result, load s, total s) of the fastest of REPEAT load-and-solve runs."""
-    best = None
-    for run in range(REPEAT):
+    """(problem, result, load s, total s) of the fastest of REPEAT load-and-solve runs, and the
+    total s of the first: it also builds what later solves of the same vehicle find cached in the
+    process (point functions, re-integrators)."""
+    best, first = None, None
+    for _ in range(REPEAT):
         t0 = time.perf_counter()
         problem = ascentopt.MissionProblem.from_toml(path)
         load = time.perf_counter() - t0
         result = solve(problem, **options)
         total = time.perf_counter() - t0
-        if run == 0:
-            FIRST["total"] = total
+        first = total if first is None else first
         if best is None or total < best[3]:
             best = (problem, result, load, total)
-    return best
+    return (*best, first)
 
 
 def missions(transcription: str) -> None:
@@ -62,17 +58,17 @@ def missions(transcription: str) -> None:
     print(f"{'mission':<22}{'load s':>8}{'build s':>9}{'solve s':>9}{'total s':>9}{'first s':>9}{'iter':>6}"
           f"{'nodes':>7}  {'objective':<26}status")
     for path in sorted((ROOT / "problems").glob("*.toml")):
-        problem, r, load, total = timed_solve(path, transcription=transcription)
+        problem, r, load, total, first = timed_solve(path, transcription=transcription)
         objective = f"{r.objective:.4f} ({problem.objective})" if r.success else "-"
         print(f"{problem.name:<22}{load:>8.3f}{r.build_seconds:>9.3f}{r.solve_seconds:>9.3f}{total:>9.3f}"
-              f"{FIRST['total']:>9.3f}{r.iterations:>6}{r.nodes:>7}  {objective:<26}{r.status}")
+              f"{first:>9.3f}{r.iterations:>6}{r.nodes:>7}  {objective:<26}{r.status}")
 
 
 def graph_comparison() -> None:
     print(f"\nDelta III, 20 intervals per phase, no refinement: NLP graph in MX versus SX (fastest of {REPEAT})")
     rows = {}
     for symbolic in ("MX", "SX"):
-        _, r, load, total = timed_solve(ROOT / "problems" / "delta_iii.toml", refine=False,
+        _, r, load, total, _ = timed_solve(ROOT / "problems" / "delta_iii.toml", refine=False,
                                         symbolic=symbolic)
         rows[symbolic] = (r.build_seconds, r.solve_seconds, total, r.iterations, r.final_mass)
         print(f"  {symbolic}: build {r.build_seconds:.3f} s, solve {r.solve_seconds:.3f} s, total {total:.3f} s, "
@@ -98,7 +94,7 @@ def derivative_comparison() -> None:
             previous = os.environ.get("ASCENTOPT_COMPILE")
             os.environ["ASCENTOPT_COMPILE"] = compile_flag
             try:
-                problem, r, _, total = timed_solve(ROOT / "problems" / f"{name}.toml")
+                problem, r, _, total, _ = timed_solve(ROOT / "problems" / f"{name}.toml")
             finally:
                 solve_module.STRUCTURED_DERIVATIVES = True
                 if previous is None:
@@ -126,7 +122,7 @@ def refinement_comparison() -> None:
         for order, pieces in (default, (2, 4), (4, 2), (2, 2)):
             refinement.ASSUMED_ORDER, refinement.MAX_PIECES = order, pieces
             try:
-                _, r, _, total = timed_solve(ROOT / "problems" / f"{name}.toml")
+                _, r, _, total, _ = timed_solve(ROOT / "problems" / f"{name}.toml")
             finally:
                 refinement.ASSUMED_ORDER, refinement.MAX_PIECES = default
             rounds = sum(isinstance(h["round"], int) for h in r.mesh_history)
@@ -140,7 +136,7 @@ def node_scaling(intervals: list[int]) -> None:
     print(f"{'intervals/phase':>16}{'nodes':>8}{'build s':>9}{'solve s':>9}{'iter':>6}{'s/iter':>9}  final mass kg")
     nodes, per_iteration, solve_times = [], [], []
     for k in intervals:
-        _, r, _, _ = timed_solve(ROOT / "problems" / "delta_iii.toml", intervals=k, refine=False)
+        _, r, _, _, _ = timed_solve(ROOT / "problems" / "delta_iii.toml", intervals=k, refine=False)
         nodes.append(r.nodes)
         solve_times.append(r.solve_seconds)
         per_iteration.append(r.solve_seconds / max(r.iterations, 1))

@@ -31,10 +31,10 @@ error took two more rounds (14 then 36 nodes added); the shares find those inter
 local position error is within a factor 4 of the worst of the ascent or above 2 % of the mesh
 tolerance. Halving the worst few removed far more than the prediction counts (thesis 400 km planar
 at 30 deg: 124.6 m -> 3.6 m from 18 intervals, a factor 35 where n^3 counts 8), and the prediction
-refined everything: 167 -> 329 nodes on thesis_400km, where halving got by with 229 in two rounds. The shares in this rule
-took thesis_400km to 223 nodes in one round, but the yaw-steering payload-map neighbours then warm
-started from the finer planar seed meshes ran out of iterations (tests/integration/test_studies.py),
-so it stays on the local position errors. The 2 % rule: many intervals of a few metres (Delta III
+refined everything: 167 -> 329 nodes on thesis_400km, where halving got by with 229 in two
+rounds. The shares in this rule took thesis_400km to 223 nodes in one round, but the yaw-steering
+payload-map neighbours then warm started from the finer planar seed meshes ran out of iterations
+(tests/integration/test_studies.py), so it stays on the local position errors. The 2 % rule: many intervals of a few metres (Delta III
 flown directly to 777.8 km at 80.6 deg: a worst local error of 16 m, many of 3 m) add up to a miss
 of hundreds of metres which splitting only the worst few never removes.
 
