@@ -32,7 +32,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .problem import DISPERSION_QUANTITIES
+from .mission.problem import DISPERSION_QUANTITIES
 from .results import make_insertion
 from .simulate.autopilot import AttitudeHistory, as_history
 from .simulate.sixdof import Perturbation, SixDofSettings, SixDofSimulator, WindProfile

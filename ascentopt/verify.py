@@ -19,7 +19,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .optimal.azimuth import as_flown
+from .mission.launch import as_flown
 from .results import make_insertion
 from .simulate.autopilot import AttitudeHistory, as_history
 from .simulate.sixdof import SixDofFlight, SixDofSettings, SixDofSimulator

@@ -11,7 +11,7 @@ latitude to 98 deg) with a free launch azimuth for the thesis's 400 km vehicle (
 it reaches all but 1500 km at 98 deg, flown directly without a coast): success rate and
 iterations of the default guess and of the Newton warm start, over all targets and over those the
 vehicle can reach at all (see ``reachable``). A warm start whose Newton design did not converge
-starts from the default guess (``ascentopt.cli.warm_start_guess``); the sweep counts those.
+starts from the default guess (``ascentopt.engineering.warm_start.warm_start_guess``); the sweep counts those.
 The sweep flies planar ascents at the azimuth of each inclination (``yaw_steering = false``);
 ``--yaw-steering`` frees the yaw instead. Each sweep point is solved in a worker process.
 """
@@ -31,7 +31,7 @@ ROOT = Path(__file__).resolve().parents[1]
 
 
 def attempt(problem, method: str):
-    from ascentopt.cli import warm_start_guess
+    from ascentopt.engineering.warm_start import warm_start_guess
     from ascentopt.optimal.solve import solve
     t0 = time.perf_counter()
     try:
@@ -107,7 +107,7 @@ def reachable(problem) -> bool:
     earth, site, target = problem.earth, problem.launch_site, problem.target
     speed = math.sqrt(earth.mu / target.perigee_radius)
     azimuth = launch_azimuth_rotating(target.inclination, site.latitude, speed, earth.rotation_rate, earth.radius)
-    from ascentopt.optimal.solve import CONVERGED_STATUSES
+    from ascentopt.optimal.ipopt import CONVERGED_STATUSES
     return solve(planar_problem(problem, azimuth)).status in CONVERGED_STATUSES
 
 

@@ -35,7 +35,7 @@ NOTEBOOKS = {
         ("md", "# Optimal ascent versus the engineering laws\n\nThe same vehicle and target flown three ways: the NLP "
                "optimum, the Newton iterative design of a pitch program (Chen Kejun) and the thesis's gravity-turn + "
                "altitude-feedback law (Hsiao 2010). Each gets its delta-v loss budget, integrated from its trajectory."),
-        ("code", "%matplotlib inline\nfrom pathlib import Path\n\nimport ascentopt\nfrom ascentopt.compare import compare, comparison_figure\n\n"
+        ("code", "%matplotlib inline\nfrom pathlib import Path\n\nimport ascentopt\nfrom ascentopt.studies.compare import compare, comparison_figure\n\n"
                  "problem = ascentopt.MissionProblem.from_toml(Path('..') / 'problems' / 'thesis_300km.toml')\n"
                  "comparison = compare(problem)\nprint(comparison.to_markdown())"),
         ("code", "figure = comparison_figure(comparison)\nfigure"),

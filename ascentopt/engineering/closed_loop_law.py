@@ -75,7 +75,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..optimal.solve import launch_geometry
+from ..mission.launch import launch_geometry
 from ..errors import ProblemError
 
 __all__ = [

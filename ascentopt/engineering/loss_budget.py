@@ -41,8 +41,7 @@ from dataclasses import dataclass, field
 import casadi as ca
 import numpy as np
 
-from ..optimal.nlp import phase_propulsion
-from ..optimal.solve import launch_geometry, make_dynamics
+from ..mission.launch import launch_geometry, make_dynamics, phase_propulsion
 
 __all__ = ["DeltaVBudget", "delta_v_budget", "FRAMES"]
 

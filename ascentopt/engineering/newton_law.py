@@ -348,7 +348,7 @@ class NewtonSteering:
 def merge_flight(flight, problem, segments):
     """The split ``flight`` (recorded) as a flight of the mission ``problem``'s own phases."""
     from ..simulate.forward import Flight
-    from ..optimal.guess import PhaseTrajectory
+    from ..trajectory import PhaseTrajectory
 
     groups: dict[int, list[int]] = {}
     for n, (k, _, _) in enumerate(segments):

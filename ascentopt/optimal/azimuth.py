@@ -22,8 +22,15 @@ from dataclasses import replace
 
 import numpy as np
 
+from ..mission.launch import launch_geometry, launched_at
 from ..orbit import launch_azimuth, launch_azimuth_rotating
-from .guess import PhaseTrajectory, TrajectoryGuess, solution_duals
+from ..trajectory import (
+    PhaseTrajectory,
+    TrajectoryGuess,
+    solution_duals,
+    trajectory_guess,
+)
+from .ipopt import CONVERGED_STATUSES
 
 #: inclination error (rad) at which the azimuth iteration stops (5.7e-8 deg)
 INCLINATION_TOLERANCE = 1e-9
@@ -41,30 +48,15 @@ def steers_without_yaw(problem) -> bool:
     return site.azimuth is None and not site.yaw_steering
 
 
-def launched_at(problem, azimuth: float):
-    """``problem`` launched at ``azimuth`` (rad), yaw held at zero."""
-    return replace(problem, launch_site=replace(problem.launch_site, azimuth=azimuth, yaw_steering=False))
-
-
 def planar_problem(problem, azimuth: float):
     """``problem`` launched at ``azimuth`` (rad), yaw held at zero, inclination left free."""
     return replace(launched_at(problem, azimuth), target=replace(problem.target, inclination=None))
-
-
-def as_flown(problem, launch_azimuth: float | None):
-    """The mission as an optimum flew it: launched at ``launch_azimuth`` (rad; a result's
-    ``launch_azimuth``), when the mission left the azimuth free without yaw steering (what the 6-DOF
-    and forward flights need: their launch frame is the optimum's). Otherwise ``problem``."""
-    if launch_azimuth is None or problem.launch_site.azimuth is not None:
-        return problem
-    return launched_at(problem, launch_azimuth)
 
 
 def turned_guess(result, old_frame, new_frame) -> TrajectoryGuess:
     """The optimum ``result`` (launch frame ``old_frame``) turned about the pad's vertical into
     the launch frame ``new_frame``: positions and velocities rotate, the pitch and yaw measured
     in the launch frame stay."""
-    from .solve import trajectory_guess
     rotation = np.asarray(new_frame, float) @ np.asarray(old_frame, float).T
     phases = []
     for phase in trajectory_guess(result.raw["phases"], result.payload_mass).phases:
@@ -87,7 +79,6 @@ def solve_planar_for_inclination(problem, solve, guess=None, **options):
     inclination (see the module docstring). ``solve`` is :func:`ascentopt.optimal.solve.solve`,
     ``options`` its keyword options. Returns its :class:`AscentResult` with ``launch_azimuth`` set,
     the iterations and seconds of every step, and a message that names the azimuth."""
-    from .solve import CONVERGED_STATUSES, launch_geometry
     earth, target, site = problem.earth, problem.target, problem.launch_site
     wanted = target.inclination
     speed = math.sqrt(earth.mu * (2 / target.perigee_radius - 1 / target.semi_major_axis))

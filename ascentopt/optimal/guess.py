@@ -14,75 +14,15 @@ full-throttle burns, and the body axis follows the velocity (vertical at lift-of
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
-from typing import Callable
 
 import numpy as np
-from scipy.interpolate import CubicSpline
 
 from ..frames import pitch_yaw_from_body_axes
+from ..trajectory import PhaseTrajectory, TrajectoryGuess
 from ..orbit import OrbitalElements, state_from_elements
 
 #: share of a free coast's range [min, max] used as its guessed duration
 _COAST_GUESS_SHARE = 0.25
-
-
-@dataclass
-class PhaseTrajectory:
-    time: np.ndarray        # s, absolute, increasing
-    states: np.ndarray      # N_STATES x n, SI
-    controls: np.ndarray    # N_CONTROLS x n, SI
-    #: times -> (states, controls) between the samples, when the samples have their own rule
-    #: (an NLP solution: its transcription's polynomials); otherwise cubic splines
-    interpolant: Callable | None = field(default=None, repr=False, compare=False)
-
-    def sample(self, times: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """States and controls at ``times``, clamped at the ends. A solution moved to a refined
-        mesh with its transcription's own polynomials meets the new collocation defects up to the
-        local truncation error, so Ipopt starts next to the new optimum; a cubic spline through
-        the points does that only where the controls are smooth (it rings at a rate limit's
-        corners), linear interpolation leaves O(h^2) defects."""
-        t = np.clip(times, self.time[0], self.time[-1])
-        if self.interpolant is not None:
-            return self.interpolant(t)
-        if self.time.size >= 4 and np.all(np.diff(self.time) > 0):
-            return (CubicSpline(self.time, self.states, axis=1)(t),
-                    CubicSpline(self.time, self.controls, axis=1)(t))
-        xs = np.vstack([np.interp(t, self.time, row) for row in self.states])
-        us = np.vstack([np.interp(t, self.time, row) for row in self.controls])
-        return xs, us
-
-    @property
-    def duration(self) -> float:
-        return float(self.time[-1] - self.time[0])
-
-
-@dataclass
-class TrajectoryGuess:
-    phases: list[PhaseTrajectory]
-    payload_mass: float
-    #: True when the guess is a converged NLP solution (then Ipopt starts near the optimum with a
-    #: small barrier parameter); False for interpolated or simulated trajectories, which go
-    #: through the coarse warm-up first
-    converged: bool = False
-    #: the multipliers of that solution, to start Ipopt's duals from (an object with ``nlp`` and
-    #: ``solution`` = {"lam_x", "lam_g"}, see :func:`solution_duals`); None: Ipopt's own
-    duals: object = field(default=None, repr=False, compare=False)
-
-
-@dataclass
-class SolutionDuals:
-    """The NLP a solution solved and its multipliers (moved to another mesh or problem of the same
-    blocks by :func:`ascentopt.optimal.multipliers.transfer_multipliers`)."""
-
-    nlp: object
-    solution: dict
-
-
-def solution_duals(result) -> SolutionDuals:
-    """The multipliers of an :class:`AscentResult`, as a guess's ``duals``."""
-    raw = result.raw
-    return SolutionDuals(raw["nlp"], {"lam_x": raw["lam_x"], "lam_g": raw["lam_g"]})
 
 
 def guess_durations(problem) -> list[float]:

@@ -28,6 +28,7 @@ import casadi as ca
 import numpy as np
 
 from ..dynamics.point_mass import N_CONTROLS, N_STATES, PointMassDynamics, Propulsion
+from ..mission.launch import phase_propulsion
 from ..orbit import apsides_residuals, circular_orbit_residuals, orbit_target_residuals
 from ..transcription import Mesh, Transcription
 from .derivatives import PointCall
@@ -181,16 +182,6 @@ def sensitivity_elements(problem) -> dict[str, tuple[str, ...]]:
         burns = any(element.name in ph.burning for ph in problem.phases)
         out[element.name] = ("dry_mass", "isp", "thrust") if alone and burns else ("dry_mass",)
     return out
-
-
-def phase_propulsion(problem, phase) -> Propulsion:
-    thrust = exit_area = flow = 0.0
-    for name in phase.burning:
-        element = problem.vehicle.element(name)
-        thrust += element.vacuum_thrust
-        exit_area += element.count * element.engine.exit_area
-        flow += element.mass_flow
-    return Propulsion(thrust, exit_area, flow)
 
 
 def build_nlp(problem, dynamics: PointMassDynamics, transcription: Transcription,

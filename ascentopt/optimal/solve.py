@@ -16,14 +16,15 @@ from dataclasses import dataclass, field, replace
 import casadi as ca
 import numpy as np
 
-from ..dynamics.point_mass import N_STATES, PointMassDynamics
-from ..frames import launch_frame_matrix
-from ..orbit import launch_azimuth
+from ..dynamics.point_mass import N_STATES
+from ..mission.launch import launch_geometry, make_dynamics
 from ..results import AscentResult, PhaseResult, make_insertion
+from ..trajectory import TrajectoryGuess, trajectory_guess
 from ..transcription import Mesh, make_transcription
 from .azimuth import solve_planar_for_inclination, steers_without_yaw
 from .derivatives import structured_derivatives
-from .guess import PhaseTrajectory, TrajectoryGuess, default_guess, guess_to_vector
+from .guess import default_guess, guess_to_vector
+from .ipopt import CONVERGED_STATUSES
 from .multipliers import transfer_multipliers
 from .nlp import build_nlp
 from .point import point_function, point_settings
@@ -38,25 +39,6 @@ IPOPT_OVERRIDES: dict = {}
 #: derivatives assembled from per-point pieces (:mod:`ascentopt.optimal.derivatives`) instead
 #: of CasADi's AD of the whole NLP graph; False only to compare the two (benchmarks/solve_times.py)
 STRUCTURED_DERIVATIVES = True
-#: Ipopt statuses of a converged NLP (an optimum on the mesh, whatever its re-integration says)
-CONVERGED_STATUSES = frozenset({"Solve_Succeeded", "Solved_To_Acceptable_Level"})
-
-
-def launch_geometry(problem):
-    """(launch frame columns X_L up, Y_L, Z_L downrange in ECI; (r0, v0) on the pad at t = 0)."""
-    site = problem.launch_site
-    if site.azimuth is not None:
-        azimuth = site.azimuth
-    else:
-        azimuth = launch_azimuth(problem.target.inclination, site.latitude)
-    frame = np.asarray(launch_frame_matrix(site.latitude, site.longitude, azimuth), float).T
-    r0, v0 = problem.earth.surface_state(site.latitude, site.longitude, site.altitude)
-    return frame, (np.asarray(r0, float).ravel(), np.asarray(v0, float).ravel())
-
-
-def make_dynamics(problem, frame) -> PointMassDynamics:
-    return PointMassDynamics(problem.earth, problem.atmosphere, problem.vehicle.aero,
-                             problem.vehicle.reference_area, frame)
 
 
 def initial_meshes(problem, intervals: int) -> list[Mesh]:
@@ -389,27 +371,6 @@ def _phase_solutions(nlp, w) -> list[PhaseSolution]:
     return out
 
 
-def trajectory_guess(phases: list[PhaseSolution], payload: float, transcription=None) -> TrajectoryGuess:
-    """An NLP solution as a guess for another mesh (or another transcription); sampled with the
-    polynomials of ``transcription`` (the one that produced it) when given."""
-    return TrajectoryGuess([PhaseTrajectory(p.times, p.states, p.controls,
-                                            _interpolant(p, transcription) if transcription else None)
-                            for p in phases], payload, converged=True)
-
-
-def _interpolant(phase: PhaseSolution, transcription):
-    """times -> (states, controls) of ``phase`` by the transcription's own polynomials."""
-    if phase.duration <= 0:
-        return None
-    slopes = phase.slopes()
-
-    def sample(times):
-        tau = (np.asarray(times, float) - phase.start_time) / phase.duration
-        return (transcription.interpolate_states(phase.mesh, phase.states, slopes, tau, phase.duration),
-                transcription.interpolate_controls(phase.mesh, phase.controls, tau))
-    return sample
-
-
 def _verdict(problem, nlp, g, status, converged, accuracy, rounds):
     if not converged:
         return _failure_message(problem, nlp, g, status), False
@@ -440,7 +401,7 @@ def _failure_message(problem, nlp, g, status) -> str:
         "Maximum_Iterations_Exceeded": "Ipopt ran out of iterations (solver.max_iterations)",
         "Restoration_Failed": "Ipopt could not restore feasibility",
     }.get(status, f"Ipopt stopped ({status})")
-    from ..summary import summarize
+    from ..mission.summary import summarize
     budget = summarize(problem)
     context = (f" The vehicle's ideal delta-v is {budget.total_ideal_delta_v:.0f} m/s for an orbit speed of "
                f"{budget.insertion_speed:.0f} m/s at insertion.")
@@ -453,7 +414,7 @@ def _failure_message(problem, nlp, g, status) -> str:
 
 def _assemble(problem, nlp, w, solution, phases, status, success, message, iterations,
               solve_seconds, build_seconds, accuracy, history, scheme) -> AscentResult:
-    from .series import phase_series
+    from ..mission.series import phase_series
     earth = problem.earth
     results = []
     for block, ph in zip(nlp.phases, phases):

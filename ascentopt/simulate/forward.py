@@ -28,11 +28,10 @@ import casadi as ca
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from ..optimal.guess import PhaseTrajectory, TrajectoryGuess
-from ..optimal.nlp import phase_propulsion
-from ..optimal.series import phase_series
-from ..optimal.solve import launch_geometry, make_dynamics
+from ..mission.launch import launch_geometry, make_dynamics, phase_propulsion
+from ..mission.series import phase_series
 from ..results import Insertion, PhaseResult, make_insertion
+from ..trajectory import PhaseTrajectory, TrajectoryGuess
 
 #: integrator tolerances of the forward simulation (DOP853)
 RTOL = 1e-10

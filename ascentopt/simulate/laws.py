@@ -20,7 +20,7 @@ class AttitudeProfile:
         Linear interpolation between the points alone left thesis_300km's replay 45 m and
         0.13 m/s off at insertion on a mesh with 2 s between the points of stage 2; with these
         samples 1.0 m and 0.003 m/s (Delta III: 1.4 m, 0.001 m/s)."""
-        from ..optimal.solve import trajectory_guess
+        from ..trajectory import trajectory_guess
         transcription = result.raw["nlp"].transcription
         guess = trajectory_guess(result.raw["phases"], result.payload_mass, transcription)
         return cls([_resampled(t, samples_per_step) for t in guess.phases])
@@ -40,7 +40,7 @@ def _resampled(trajectory, samples_per_step: int):
     """``trajectory`` sampled between its points by its own interpolant (unchanged without one)."""
     if trajectory.interpolant is None or trajectory.time.size < 2:
         return trajectory
-    from ..optimal.guess import PhaseTrajectory
+    from ..trajectory import PhaseTrajectory
     times = np.unique(trajectory.time)
     fractions = np.arange(samples_per_step) / samples_per_step
     dense = np.concatenate([(times[:-1, None] + np.diff(times)[:, None] * fractions).ravel(), times[-1:]])

@@ -77,7 +77,7 @@ from ..models.aero import (GENERIC_LENGTH, GENERIC_TABLE_NAME, aerodynamic_angle
 from ..models.atmosphere import air_properties
 from ..models.propulsion import Engine, gimballed_thrust_body
 from ..models.vehicle import mass_properties
-from ..optimal.solve import launch_geometry
+from ..mission.launch import launch_geometry
 from ..orbit import OrbitalElements, state_from_elements
 from ..results import make_insertion
 from .autopilot import (AttitudeHistory, AutopilotDesign, EnergyCutoff, GuidanceDesign,

@@ -2,7 +2,7 @@
 
 Each study is a library function returning an object with ``to_dict()``, ``to_markdown()``,
 ``figure()`` and ``write(directory)`` (JSON + Markdown + PNG), in the reporting style of
-:mod:`ascentopt.compare`:
+:mod:`ascentopt.studies.compare`:
 
 - :func:`stage_split_study` -- payload versus the stage 1 / stage 2 mass split (thesis Table 3.1)
   and the best split (bounded Brent search);

@@ -74,7 +74,7 @@ def check_liftoff(problem, option: str) -> None:
 def circular_target(problem, altitude: float, inclination: float | None):
     """``problem`` aimed at a circular orbit of ``altitude`` (m) and ``inclination`` (rad; None:
     free, which needs the site's azimuth). With an inclination the launch azimuth is freed."""
-    from ..problem import Target
+    from ..mission.problem import Target
     if altitude < 80e3:
         raise ProblemError("altitude", f"{altitude / 1e3:g} km is below the 80 km a target needs")
     radius = problem.earth.radius + altitude
@@ -180,7 +180,7 @@ def solve_warm(problem, guess=None, meshes=None, start: str = "default guess", r
 
 def guess_of(result):
     """A converged result as a warm start for a neighbouring problem."""
-    from ..optimal.solve import trajectory_guess
+    from ..trajectory import trajectory_guess
     return trajectory_guess(result.raw["phases"], result.payload_mass)
 
 
@@ -251,8 +251,8 @@ def reframe_guess(guess, source_problem, target_problem):
     azimuth; with a free azimuth that is the inertial azimuth of the target inclination, so two
     neighbouring points of a payload map have frames a degree or so apart. The body axis in ECI is
     kept; the attitude rates are re-derived from the new angles."""
-    from ..optimal.guess import PhaseTrajectory, TrajectoryGuess
-    from ..optimal.solve import launch_geometry
+    from ..mission.launch import launch_geometry
+    from ..trajectory import PhaseTrajectory, TrajectoryGuess
     old, _ = launch_geometry(source_problem)
     new, _ = launch_geometry(target_problem)
     rotation = new.T @ old              # launch components (old frame) -> launch components (new)

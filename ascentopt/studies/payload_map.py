@@ -143,7 +143,7 @@ def _save_guess(path: Path, warm) -> None:
 
 def _load_guess(path: Path):
     """(warm start, meshes) saved by :func:`_save_guess`."""
-    from ..optimal.guess import PhaseTrajectory, TrajectoryGuess
+    from ..trajectory import PhaseTrajectory, TrajectoryGuess
     from ..transcription import Mesh
     with np.load(path) as data:
         count = sum(1 for k in data.files if k.startswith("time_"))

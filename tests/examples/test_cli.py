@@ -1,6 +1,6 @@
 """The command line: ``python -m ascentopt check`` on good and broken mission files.
 
-Exit status (``ascentopt/cli.py``): 0 success, 2 bad input, with one ``error: <key path>: <rule>``
+Exit status (``ascentopt/cli/``): 0 success, 2 bad input, with one ``error: <key path>: <rule>``
 line on stderr and no traceback. Expected numbers are recomputed from Hsiao 2010 Table 3.2
 (the ``problems/thesis_300km.toml`` vehicle).
 """

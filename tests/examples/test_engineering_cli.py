@@ -66,7 +66,8 @@ def test_a_failed_engineering_design_is_not_a_warm_start():
     # thesis Table 5.2: the 0.75 vehicle does not reach 400 km, so the Newton design does not
     # converge; its last iterate is no trajectory to start from: the default guess is used, and
     # the note says why
-    from ascentopt.cli import load_problem, warm_start_guess
+    from ascentopt.cli._args import load_problem
+    from ascentopt.engineering.warm_start import warm_start_guess
     guess, note = warm_start_guess(load_problem("problems/thesis_fraction_075.toml"), "newton")
     assert guess is None
     assert note.startswith("the Newton design did not converge (") and "short of the cut-off speed" in note

@@ -14,7 +14,7 @@ import pytest
 from ascentopt.cli import main as run_ascentopt
 from ascentopt.errors import ProblemError
 from ascentopt.montecarlo import draw_inputs, perturbation_from_inputs, run_montecarlo
-from ascentopt.problem import Dispersion, Dispersions, MissionProblem
+from ascentopt.mission.problem import Dispersion, Dispersions, MissionProblem
 from ascentopt.simulate.autopilot import AttitudeHistory
 from tests.conftest import PROBLEMS, load, solved
 

@@ -15,8 +15,8 @@ import numpy as np
 import pytest
 
 import ascentopt
-from ascentopt.optimal.azimuth import INCLINATION_TOLERANCE, as_flown, turned_guess
-from ascentopt.optimal.solve import launch_geometry
+from ascentopt.mission.launch import as_flown, launch_geometry
+from ascentopt.optimal.azimuth import INCLINATION_TOLERANCE, turned_guess
 from ascentopt.orbit import launch_azimuth_rotating
 from ascentopt.verify import verify
 

@@ -17,7 +17,7 @@ import pytest
 
 from ascentopt.cli import main as run_ascentopt
 from ascentopt.errors import ProblemError
-from ascentopt.problem import MissionProblem, VerificationSettings
+from ascentopt.mission.problem import MissionProblem, VerificationSettings
 from ascentopt.simulate.autopilot import AttitudeHistory
 from ascentopt.simulate.forward import simulate
 from ascentopt.simulate.sixdof import Gust, Perturbation, SixDofSettings, SixDofSimulator, WindProfile

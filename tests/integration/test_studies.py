@@ -293,7 +293,8 @@ def sensitivity_base():
 
 def test_sensitivity_parameters_are_opt_in(sensitivity_base):
     from ascentopt.optimal.nlp import build_nlp
-    from ascentopt.optimal.solve import initial_meshes, launch_geometry, make_dynamics
+    from ascentopt.mission.launch import launch_geometry, make_dynamics
+    from ascentopt.optimal.solve import initial_meshes
     from ascentopt.optimal.scaling import CanonicalUnits
     from ascentopt.transcription import make_transcription
     problem = load("thesis_300km")

@@ -20,7 +20,7 @@ from ascentopt.engineering.closed_loop import (
     write_closed_loop_report,
 )
 from ascentopt.engineering.loss_budget import delta_v_budget
-from ascentopt.optimal.solve import launch_geometry
+from ascentopt.mission.launch import launch_geometry
 from ascentopt.simulate.forward import FlightModel, simulate
 from tests.conftest import load
 

@@ -20,8 +20,8 @@ from pathlib import Path
 import pytest
 
 from ascentopt.constants import G0, WGS84_MU
-from ascentopt.problem import MissionProblem
-from ascentopt.summary import summarize
+from ascentopt.mission.problem import MissionProblem
+from ascentopt.mission.summary import summarize
 
 REPO = Path(__file__).resolve().parents[2]
 MISSION_FILES = sorted((REPO / "problems").glob("*.toml"))

@@ -19,11 +19,11 @@ ROOT = Path(__file__).resolve().parents[2]
 
 #: every module that draws a figure (plus the package and the CLIs that call them)
 FIGURE_MODULES = (
-    "ascentopt", "ascentopt.plotting", "ascentopt.verify", "ascentopt.compare", "ascentopt.montecarlo",
+    "ascentopt", "ascentopt.plotting", "ascentopt.verify", "ascentopt.studies.compare", "ascentopt.montecarlo",
     "ascentopt.engineering.closed_loop", "ascentopt.engineering.newton", "ascentopt.studies",
     "ascentopt.studies.common", "ascentopt.studies.payload_map", "ascentopt.studies.split",
     "ascentopt.studies.sensitivities", "ascentopt.studies.fractions", "ascentopt.cli",
-    "ascentopt.cli_studies", "ascentopt.cli_verify",
+    "ascentopt.cli.studies", "ascentopt.cli.verify", "ascentopt.cli.design",
 )
 
 _SERIES = ("time", "altitude", "inertial_speed", "flight_path_angle", "pitch", "alpha", "dynamic_pressure",

@@ -25,10 +25,10 @@ from pathlib import Path
 
 import pytest
 
-import ascentopt.problem as problem_module
+import ascentopt.mission.problem as problem_module
 from ascentopt.errors import ProblemError
 from ascentopt.models.earth import EARTH_MODELS
-from ascentopt.problem import (
+from ascentopt.mission.problem import (
     AERO_MODELS,
     ATMOSPHERES,
     OBJECTIVES,
@@ -36,7 +36,7 @@ from ascentopt.problem import (
     TRANSCRIPTIONS,
     MissionProblem,
 )
-from ascentopt.summary import summarize
+from ascentopt.mission.summary import summarize
 
 REPO = Path(__file__).resolve().parents[2]
 MISSIONS = sorted((REPO / "problems").glob("*.toml"))

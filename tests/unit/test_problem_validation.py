@@ -1,4 +1,4 @@
-"""Every validation rule of the mission loader (``ascentopt/problem.py``, ``ascentopt/_reader.py``).
+"""Every validation rule of the mission loader (``ascentopt/mission/problem.py``, ``ascentopt/mission/_reader.py``).
 
 Each test copies a shipped mission into a dict (``tomllib``), breaks one thing and checks that
 ``MissionProblem.from_dict`` raises :class:`ProblemError` whose message starts with the key path
@@ -21,7 +21,7 @@ import pytest
 from ascentopt.constants import G0, WGS84_MU
 from ascentopt.errors import ProblemError
 from ascentopt.models.aero import NoAero
-from ascentopt.problem import MissionProblem
+from ascentopt.mission.problem import MissionProblem
 
 REPO = Path(__file__).resolve().parents[2]
 PROBLEMS = REPO / "problems"

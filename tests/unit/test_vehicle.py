@@ -23,7 +23,7 @@ from ascentopt.models.vehicle import (
     ideal_delta_v,
     mass_properties,
 )
-from ascentopt.problem import MissionProblem
+from ascentopt.mission.problem import MissionProblem
 
 REPO = Path(__file__).resolve().parents[2]
 ENGINE = Engine(vacuum_thrust=1.0e5, vacuum_isp=300.0)

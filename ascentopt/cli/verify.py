@@ -20,9 +20,9 @@ import math
 import sys
 from pathlib import Path
 
-from .cli import integer_at_least
-from .optimal.azimuth import as_flown
-from .errors import ProblemError
+from ..errors import ProblemError
+from ..mission.launch import as_flown
+from ._args import integer_at_least
 
 
 class _BadInput(Exception):
@@ -63,7 +63,7 @@ def _optimum(problem, result_path: str | None):
 
 
 def _optimum_of(problem, result_path: str | None):
-    from .simulate.autopilot import AttitudeHistory
+    from ..simulate.autopilot import AttitudeHistory
     if result_path is None:
         return None, _solve(problem), None
     path = Path(result_path)
@@ -99,7 +99,7 @@ def _optimum_of(problem, result_path: str | None):
 
 
 def _history_beside(path: Path, payload):
-    from .simulate.autopilot import AttitudeHistory
+    from ..simulate.autopilot import AttitudeHistory
     saved, table = path.parent / "attitude_history.json", path.parent / "trajectory.csv"
     try:
         if saved.is_file():
@@ -116,7 +116,7 @@ class _NotSolved(Exception):
 
 
 def _solve(problem):
-    from .optimal.solve import solve
+    from ..optimal.solve import solve
     result = solve(problem)
     if not result.success:
         raise _NotSolved(f"no optimum to fly: {result.message}")
@@ -124,7 +124,7 @@ def _solve(problem):
 
 
 def _run(command, args) -> int:
-    from .problem import MissionProblem
+    from ..mission.problem import MissionProblem
     try:
         problem = MissionProblem.from_toml(args.problem)
         return command(problem, args)
@@ -137,7 +137,7 @@ def _run(command, args) -> int:
 
 
 def _verify(problem, args) -> int:
-    from .verify import verify
+    from ..verify import verify
     history, result, problem = _optimum(problem, args.result)
     report = verify(problem, result, history=history)
     print(report.summary_text())
@@ -147,7 +147,7 @@ def _verify(problem, args) -> int:
 
 
 def _montecarlo(problem, args) -> int:
-    from .montecarlo import run_montecarlo, size_propellant_reserve
+    from ..montecarlo import run_montecarlo, size_propellant_reserve
     if not problem.dispersions:
         print(f"note: {args.problem} has no [dispersions] section: every sample is the nominal flight",
               file=sys.stderr)

@@ -18,8 +18,8 @@ from pathlib import Path
 
 import numpy as np
 
-from .engineering.loss_budget import delta_v_budget
-from .errors import ProblemError
+from ..engineering.loss_budget import delta_v_budget
+from ..errors import ProblemError
 
 #: time series overlaid in the comparison figure: (name, factor, label)
 PANELS = (("altitude", 1e-3, "altitude [km]"), ("inertial_speed", 1.0, "inertial speed [m/s]"),
@@ -95,7 +95,7 @@ class Comparison:
         out.mkdir(parents=True, exist_ok=True)
         (out / "compare.json").write_text(json.dumps(self.to_dict(), indent=2))
         (out / "compare.md").write_text(self.to_markdown())
-        from .plotting import save_figure
+        from ..plotting import save_figure
         save_figure(comparison_figure(self), out / "compare.png", dpi=90)
         return [out / "compare.json", out / "compare.md", out / "compare.png"]
 
@@ -131,9 +131,9 @@ def _outcome(name, problem, phases, insertion, payload, reached, source) -> Meth
 
 
 def compare(problem) -> Comparison:
-    from .engineering.closed_loop import fly_closed_loop
-    from .engineering.newton import design_newton
-    from .optimal.solve import solve
+    from ..engineering.closed_loop import fly_closed_loop
+    from ..engineering.newton import design_newton
+    from ..optimal.solve import solve
 
     methods = []
     max_payload = None
@@ -165,7 +165,7 @@ def compare(problem) -> Comparison:
 
 
 def comparison_figure(comparison: Comparison):
-    from .plotting import new_figure
+    from ..plotting import new_figure
     fig, axes = new_figure(3, 2, figsize=(11, 9), sharex=True)
     for method in comparison.methods:
         if not method.available:

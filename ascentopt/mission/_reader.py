@@ -11,8 +11,8 @@ import difflib
 import math
 from typing import Any, Iterable
 
-from .errors import ProblemError
-from .units import SI_NAME, UNITS, key_for, to_si
+from ..errors import ProblemError
+from ..units import SI_NAME, UNITS, key_for, to_si
 
 _MISSING = object()
 

@@ -14,14 +14,14 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from . import constants
+from .. import constants
+from ..errors import ModelError, ProblemError
+from ..models.aero import make_aero
+from ..models.atmosphere import make_atmosphere
+from ..models.earth import EARTH_MODELS, Earth
+from ..models.propulsion import Engine
+from ..models.vehicle import Jettisonable, PropulsiveElement, Vehicle
 from ._reader import Table, format_quantity
-from .errors import ModelError, ProblemError
-from .models.aero import make_aero
-from .models.atmosphere import make_atmosphere
-from .models.earth import EARTH_MODELS, Earth
-from .models.propulsion import Engine
-from .models.vehicle import Jettisonable, PropulsiveElement, Vehicle
 
 TARGET_KINDS = ("circular", "apsides", "elements")
 OBJECTIVES = ("max-payload", "max-final-mass", "min-propellant", "min-time")

@@ -10,7 +10,7 @@ from __future__ import annotations
 import argparse
 import sys
 
-from .nesc import ATMOSPHERES, CASES, CONVENTIONS, format_comparison, run_case
+from ..nesc import ATMOSPHERES, CASES, CONVENTIONS, format_comparison, run_case
 
 
 def _case(text: str):

@@ -12,7 +12,7 @@ from __future__ import annotations
 import argparse
 import sys
 
-from .cli import integer_at_least, load_problem
+from ._args import integer_at_least, load_problem
 
 
 def _numbers(text: str) -> list[float]:
@@ -44,7 +44,6 @@ def _names(text: str) -> list[str]:
 _workers = integer_at_least(1)
 
 
-_load = load_problem
 
 
 def _say(text: str) -> None:
@@ -58,8 +57,8 @@ def _report(study, out) -> None:
 
 
 def _cmd_split(args) -> int:
-    from .studies.split import THESIS_SHARES, stage_split_study
-    study = stage_split_study(_load(args.problem), shares=args.shares or THESIS_SHARES,
+    from ..studies.split import THESIS_SHARES, stage_split_study
+    study = stage_split_study(load_problem(args.problem), shares=args.shares or THESIS_SHARES,
                               optimise=not args.no_search, xatol=args.xatol, progress=_say)
     _report(study, args.out)
     template_ok = study.template is not None and study.template.success
@@ -69,9 +68,14 @@ def _cmd_split(args) -> int:
 
 
 def _cmd_fractions(args) -> int:
-    from .studies.fractions import THESIS_FRACTION_FIX, THESIS_FRACTION_SIMULATED, THESIS_ISP_FIX, \
-        THESIS_ISP_SIMULATED, fraction_study
-    study = fraction_study(_load(args.problem), cases=args.cases, law=not args.no_law,
+    from ..studies.fractions import (
+        THESIS_FRACTION_FIX,
+        THESIS_FRACTION_SIMULATED,
+        THESIS_ISP_FIX,
+        THESIS_ISP_SIMULATED,
+        fraction_study,
+    )
+    study = fraction_study(load_problem(args.problem), cases=args.cases, law=not args.no_law,
                            max_payload=not args.no_max_payload, critical=not args.no_critical,
                            fix_fractions=args.fix_fractions or (THESIS_FRACTION_FIX, THESIS_FRACTION_SIMULATED),
                            fix_isps=args.fix_isps or (THESIS_ISP_FIX, THESIS_ISP_SIMULATED), progress=_say)
@@ -83,9 +87,9 @@ def _cmd_fractions(args) -> int:
 def _cmd_payload_map(args) -> int:
     from pathlib import Path
 
-    from .studies.payload_map import CHECKPOINT, payload_map
+    from ..studies.payload_map import CHECKPOINT, payload_map
     try:
-        result = payload_map(_load(args.problem), args.altitudes, args.inclinations, args.out,
+        result = payload_map(load_problem(args.problem), args.altitudes, args.inclinations, args.out,
                              workers=args.workers, scheduler=args.scheduler, progress=not args.no_progress,
                              retry_failed=args.retry_failed)
     except KeyboardInterrupt:
@@ -97,8 +101,8 @@ def _cmd_payload_map(args) -> int:
 
 
 def _cmd_sensitivities(args) -> int:
-    from .studies.sensitivities import sensitivity_study
-    study = sensitivity_study(_load(args.problem), elements=args.elements, kinds=args.kinds, step=args.step,
+    from ..studies.sensitivities import sensitivity_study
+    study = sensitivity_study(load_problem(args.problem), elements=args.elements, kinds=args.kinds, step=args.step,
                               check=not args.no_check, progress=_say)
     _report(study, args.out)
     return 0 if study.passed else 1

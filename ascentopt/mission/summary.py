@@ -5,8 +5,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from .constants import G0
-from .models.vehicle import ideal_delta_v
+from ..constants import G0
+from ..models.vehicle import ideal_delta_v
 from .problem import MissionProblem
 
 _SEA_LEVEL_PRESSURE = 101325.0

@@ -1,0 +1,1 @@
+"""Point-mass, rigid-body and spherical-coordinate equations of motion, written once with CasADi."""

@@ -1,0 +1,1 @@
+"""The optimal ascent: the collocation NLP, Ipopt, re-integration and mesh refinement."""
