@@ -31,6 +31,9 @@ from __future__ import annotations
 import casadi as ca
 import numpy as np
 
+from .symbolic import as_column as as_column_vector
+from .symbolic import as_matrix3, as_scalar
+
 __all__ = [
     "as_column_vector",
     "rotation_x", "rotation_y", "rotation_z",
@@ -47,44 +50,6 @@ __all__ = [
 ]
 
 _SYMBOLIC = (ca.SX, ca.MX)
-
-
-def as_column_vector(value, length: int = 3):
-    """``value`` as a ``length`` x 1 CasADi column.
-
-    Accepts a CasADi column or row (SX/MX/DM), a list/tuple (possibly of symbols) or a numpy array.
-    Symbols pass through unchanged; numbers become a DM.
-    """
-    if isinstance(value, (ca.SX, ca.MX, ca.DM)):
-        if value.shape == (1, length):
-            value = value.T
-        if value.shape != (length, 1):
-            raise ValueError(f"expected a {length}-vector, got shape {value.shape}")
-        return value
-    if isinstance(value, (list, tuple)) or (isinstance(value, np.ndarray) and value.dtype == object):
-        items = list(np.ravel(np.asarray(value, dtype=object))) if isinstance(value, np.ndarray) else list(value)
-        if any(isinstance(item, (ca.SX, ca.MX, ca.DM)) for item in items):
-            if len(items) != length:
-                raise ValueError(f"expected a {length}-vector, got {len(items)} entries")
-            return ca.vertcat(*items)
-    array = np.asarray(value, dtype=float).reshape(-1)
-    if array.size != length:
-        raise ValueError(f"expected a {length}-vector, got {array.size} entries")
-    return ca.DM(array)
-
-
-def _as_matrix3(value):
-    """A 3x3 matrix as CasADi (symbols pass through, numbers become DM)."""
-    if isinstance(value, (ca.SX, ca.MX, ca.DM)):
-        return value
-    return ca.DM(np.asarray(value, dtype=float).reshape(3, 3))
-
-
-def _scalar(value):
-    """Numeric 1x1 results as a Python float; symbolic expressions unchanged."""
-    if isinstance(value, ca.DM):
-        return float(value)
-    return value
 
 
 def _rows(*rows):
@@ -175,11 +140,11 @@ def euler_from_matrix(matrix):
     From ``C[1,0] = -sin(yaw)``, ``C[1,2]/C[1,1] = tan(roll)``, ``C[2,0]/C[0,0] = tan(pitch)``.
     Singular (gimbal lock) at yaw = +-90 deg.
     """
-    c = _as_matrix3(matrix)
+    c = as_matrix3(matrix)
     yaw = ca.asin(ca.fmin(ca.fmax(-c[1, 0], -1), 1))
     roll = ca.atan2(c[1, 2], c[1, 1])
     pitch = ca.atan2(c[2, 0], c[0, 0])
-    return _scalar(roll), _scalar(yaw), _scalar(pitch)
+    return as_scalar(roll), as_scalar(yaw), as_scalar(pitch)
 
 
 def body_rates_from_euler_rates(roll, yaw, pitch, roll_rate, yaw_rate, pitch_rate):
@@ -247,7 +212,7 @@ def pitch_yaw_from_body_axis(body_x_axis):
     ``pitch = atan2(x_up, x_downrange)`` in (-pi, pi], ``yaw = atan2(x_Y, sqrt(x_up^2 + x_downrange^2))``.
     """
     pitch, yaw = _pitch_yaw(as_column_vector(body_x_axis))
-    return _scalar(pitch), _scalar(yaw)
+    return as_scalar(pitch), as_scalar(yaw)
 
 
 def pitch_yaw_from_body_axes(axes) -> tuple[np.ndarray, np.ndarray]:
@@ -275,7 +240,7 @@ def velocity_frame_angles(velocity_enu, smoothing_speed: float = 0.0):
     eps2 = smoothing_speed**2
     speed = ca.sqrt(ca.dot(v, v) + eps2)
     horizontal = ca.sqrt(v[0] ** 2 + v[1] ** 2 + eps2)
-    return _scalar(speed), _scalar(ca.atan2(v[2], horizontal)), _scalar(ca.atan2(v[1], v[0]))
+    return as_scalar(speed), as_scalar(ca.atan2(v[2], horizontal)), as_scalar(ca.atan2(v[1], v[0]))
 
 
 def velocity_frame_matrix(flight_path_angle, heading):
@@ -330,7 +295,7 @@ def angle_of_attack_and_sideslip(body_x_axis, body_z_axis, velocity_relative, sm
     in_symmetry_plane = ca.sqrt(u**2 + w**2 + eps2)
     alpha = 2 * ca.atan2(w, in_symmetry_plane + u)
     beta = ca.atan2(v, in_symmetry_plane)
-    return _scalar(total), _scalar(alpha), _scalar(beta)
+    return as_scalar(total), as_scalar(alpha), as_scalar(beta)
 
 
 # Quaternion functions live in their own module (kept apart for length); re-exported here.
@@ -344,7 +309,6 @@ from .quaternions import (  # noqa: E402
     quaternion_normalize,
     quaternion_rate,
 )
-
 
 # -- local north-east-down frame and aerospace (z-y-x) Euler angles --------------------------
 # Appended for the rigid-body 6-DOF core and the NASA NESC check-cases (NASA/TM-2015-218675),
@@ -375,11 +339,11 @@ def yaw_pitch_roll_from_matrix(matrix):
     ``yaw = atan2(C[0,1], C[0,0])``, ``pitch = -asin(C[0,2])``, ``roll = atan2(C[1,2], C[2,2])``;
     yaw and roll in (-pi, pi]. Singular (gimbal lock) at pitch = +-90 deg.
     """
-    c = _as_matrix3(matrix)
+    c = as_matrix3(matrix)
     yaw = ca.atan2(c[0, 1], c[0, 0])
     pitch = -ca.asin(ca.fmin(ca.fmax(c[0, 2], -1), 1))
     roll = ca.atan2(c[1, 2], c[2, 2])
-    return _scalar(yaw), _scalar(pitch), _scalar(roll)
+    return as_scalar(yaw), as_scalar(pitch), as_scalar(roll)
 
 
 __all__ += ["ned_matrix", "body_from_ned_matrix", "yaw_pitch_roll_from_matrix"]

@@ -22,32 +22,12 @@ from __future__ import annotations
 import casadi as ca
 import numpy as np
 
+from .symbolic import as_column, as_scalar
+
 __all__ = [
     "quaternion_from_euler", "euler_from_quaternion", "quaternion_rate", "quaternion_multiply",
     "quaternion_conjugate", "quaternion_normalize", "matrix_from_quaternion", "quaternion_from_matrix",
 ]
-
-
-def _column(value, length):
-    # Same rules as ascentopt.frames.as_column_vector (duplicated: frames re-exports this module).
-    if isinstance(value, (ca.SX, ca.MX, ca.DM)):
-        if value.shape == (1, length):
-            value = value.T
-        if value.shape != (length, 1):
-            raise ValueError(f"expected a {length}-vector, got shape {value.shape}")
-        return value
-    if isinstance(value, (list, tuple)) and any(isinstance(item, (ca.SX, ca.MX, ca.DM)) for item in value):
-        if len(value) != length:
-            raise ValueError(f"expected a {length}-vector, got {len(value)} entries")
-        return ca.vertcat(*value)
-    array = np.asarray(value, dtype=float).reshape(-1)
-    if array.size != length:
-        raise ValueError(f"expected a {length}-vector, got {array.size} entries")
-    return ca.DM(array)
-
-
-def _scalar(value):
-    return float(value) if isinstance(value, ca.DM) else value
 
 
 def quaternion_from_euler(roll, yaw, pitch):
@@ -70,20 +50,20 @@ def euler_from_quaternion(quaternion):
     ``psi = asin(2 (e0 e3 - e1 e2) / |q|^2)``, ``theta = atan2(2 (e1 e3 + e0 e2), e0^2 + e1^2 - e2^2 - e3^2)``.
     atan2 (not the thesis's tan^-1 of a ratio) keeps the quadrant. yaw in [-pi/2, pi/2].
     """
-    e = _column(quaternion, 4)
+    e = as_column(quaternion, 4)
     e0, e1, e2, e3 = e[0], e[1], e[2], e[3]
     norm2 = ca.dot(e, e)
     roll = ca.atan2(2 * (e2 * e3 + e0 * e1), e0**2 - e1**2 + e2**2 - e3**2)
     sin_yaw = 2 * (e0 * e3 - e1 * e2) / norm2
     yaw = ca.asin(ca.fmin(ca.fmax(sin_yaw, -1), 1))
     pitch = ca.atan2(2 * (e1 * e3 + e0 * e2), e0**2 + e1**2 - e2**2 - e3**2)
-    return _scalar(roll), _scalar(yaw), _scalar(pitch)
+    return as_scalar(roll), as_scalar(yaw), as_scalar(pitch)
 
 
 def quaternion_rate(quaternion, body_rates):
     """Thesis eq. (2.20): ``q_dot`` (4x1) from body rates ``(p, q, r)`` (rad/s); = 0.5 q (x) (0, omega)."""
-    e = _column(quaternion, 4)
-    w = _column(body_rates, 3)
+    e = as_column(quaternion, 4)
+    w = as_column(body_rates, 3)
     e0, e1, e2, e3 = e[0], e[1], e[2], e[3]
     omega_matrix = ca.vertcat(
         ca.horzcat(-e1, -e2, -e3),
@@ -97,8 +77,8 @@ def quaternion_rate(quaternion, body_rates):
 def quaternion_multiply(left, right):
     """Hamilton product ``left (x) right`` (4x1). Frame matrices compose in reverse:
     ``matrix_from_quaternion(a (x) b) = matrix_from_quaternion(b) @ matrix_from_quaternion(a)``."""
-    a = _column(left, 4)
-    b = _column(right, 4)
+    a = as_column(left, 4)
+    b = as_column(right, 4)
     a0, av = a[0], a[1:4]
     b0, bv = b[0], b[1:4]
     return ca.vertcat(a0 * b0 - ca.dot(av, bv), a0 * bv + b0 * av + ca.cross(av, bv))
@@ -106,13 +86,13 @@ def quaternion_multiply(left, right):
 
 def quaternion_conjugate(quaternion):
     """``(e0, -e1, -e2, -e3)`` (4x1): the inverse rotation of a unit quaternion."""
-    e = _column(quaternion, 4)
+    e = as_column(quaternion, 4)
     return ca.vertcat(e[0], -e[1:4])
 
 
 def quaternion_normalize(quaternion):
     """``q / |q|`` (4x1)."""
-    e = _column(quaternion, 4)
+    e = as_column(quaternion, 4)
     return e / ca.sqrt(ca.dot(e, e))
 
 
@@ -122,7 +102,7 @@ def matrix_from_quaternion(quaternion):
 
     ``C = R(q)^T`` where ``R`` is the usual active matrix, e.g. ``C[0,1] = 2 (e1 e2 + e0 e3)``.
     """
-    e = _column(quaternion, 4)
+    e = as_column(quaternion, 4)
     e0, e1, e2, e3 = e[0], e[1], e[2], e[3]
     norm2 = ca.dot(e, e)
     c = ca.vertcat(

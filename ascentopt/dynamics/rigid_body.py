@@ -34,6 +34,7 @@ import numpy as np
 
 from ..frames import matrix_from_quaternion, quaternion_rate
 from ..models.earth import Earth
+from ..symbolic import as_column, as_matrix3
 
 __all__ = [
     "STATE_NAMES", "STATE_UNITS", "N_STATES",
@@ -49,18 +50,6 @@ POSITION = slice(0, 3)
 VELOCITY = slice(3, 6)
 QUATERNION = slice(6, 10)
 BODY_RATES = slice(10, 13)
-
-
-def _matrix3(value):
-    if isinstance(value, (ca.SX, ca.MX, ca.DM)):
-        return value
-    return ca.DM(np.asarray(value, dtype=float).reshape(3, 3))
-
-
-def _column(value, length):
-    if isinstance(value, (ca.SX, ca.MX, ca.DM)):
-        return value if value.shape == (length, 1) else ca.reshape(value, length, 1)
-    return ca.DM(np.asarray(value, dtype=float).reshape(length, 1))
 
 
 def inertia_tensor(ixx, iyy, izz, ixy=0.0, ixz=0.0, iyz=0.0) -> np.ndarray:
@@ -80,19 +69,19 @@ def rigid_body_derivative(state, force_body, moment_body, mass, inertia, inertia
     See the module docstring for the equations and frames.
     """
     earth = Earth.wgs84() if earth is None else earth
-    x = _column(state, N_STATES)
+    x = as_column(state, N_STATES)
     position, velocity = x[POSITION], x[VELOCITY]
     quaternion, w = x[QUATERNION], x[BODY_RATES]
-    force = _column(force_body, 3)
-    moment = _column(moment_body, 3)
-    inertia = _matrix3(inertia)
+    force = as_column(force_body, 3)
+    moment = as_column(moment_body, 3)
+    inertia = as_matrix3(inertia)
     body_from_eci = matrix_from_quaternion(quaternion)
 
     acceleration = earth.gravity(position) + ca.mtimes(body_from_eci.T, force) / mass
     angular_momentum_body = ca.mtimes(inertia, w)
     net_moment = moment - ca.cross(w, angular_momentum_body)
     if inertia_rate is not None:
-        net_moment = net_moment - ca.mtimes(_matrix3(inertia_rate), w)
+        net_moment = net_moment - ca.mtimes(as_matrix3(inertia_rate), w)
     angular_acceleration = ca.solve(inertia, net_moment)
     return ca.vertcat(velocity, acceleration, quaternion_rate(quaternion, w), angular_acceleration)
 

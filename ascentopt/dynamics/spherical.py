@@ -82,6 +82,7 @@ from __future__ import annotations
 import casadi as ca
 
 from ..frames import enu_matrix, velocity_frame_angles
+from ..symbolic import as_casadi
 
 __all__ = [
     "SPHERICAL_STATE_NAMES",
@@ -284,8 +285,8 @@ def spherical_from_cartesian(r_eci, v_eci, t, omega):
     t = 0, eq. 2.1; not wrapped), tau = atan2(z, sqrt(x^2 + y^2)), R = |r|; V, gamma, psi from
     the Earth-relative velocity v - omega x r in the local ENU frame.
     """
-    r = r_eci if isinstance(r_eci, (ca.SX, ca.MX, ca.DM)) else ca.DM(r_eci)
-    v = v_eci if isinstance(v_eci, (ca.SX, ca.MX, ca.DM)) else ca.DM(v_eci)
+    r = as_casadi(r_eci, 3)
+    v = as_casadi(v_eci, 3)
     x, y, z = r[0], r[1], r[2]
     inertial_longitude = ca.atan2(y, x)
     latitude = ca.atan2(z, ca.sqrt(x ** 2 + y ** 2))

@@ -58,6 +58,8 @@ import numpy as np
 from ascentopt.errors import ModelError
 from ascentopt.models.splines import call_spline
 
+from ..symbolic import is_symbolic
+
 __all__ = [
     "AerodynamicModel",
     "AeroTable",
@@ -111,10 +113,6 @@ class AerodynamicModel(Protocol):
 # numeric / symbolic plumbing
 # --------------------------------------------------------------------------------------
 
-def _is_symbolic(*values) -> bool:
-    return any(isinstance(value, (casadi.SX, casadi.MX)) for value in values)
-
-
 def _apply_elementwise(expression, *args):
     """Evaluate ``expression(*args)`` (CasADi operations, returns a tuple) elementwise.
 
@@ -122,7 +120,7 @@ def _apply_elementwise(expression, *args):
     evaluated as DM column vectors and returned as floats (all scalars) or numpy arrays
     of the broadcast shape.
     """
-    if _is_symbolic(*args):
+    if is_symbolic(*args):
         return expression(*args)
     arrays = np.broadcast_arrays(*[np.asarray(casadi.DM(a).full() if isinstance(a, casadi.DM)
                                               else a, dtype=float) for a in args])
@@ -140,7 +138,7 @@ def _apply_elementwise(expression, *args):
 
 def _call_function_elementwise(function: casadi.Function, *args):
     """Call a scalar-in/scalar-out ``casadi.Function`` elementwise (numeric or symbolic)."""
-    if _is_symbolic(*args):
+    if is_symbolic(*args):
         args = [a if isinstance(a, (casadi.SX, casadi.MX))
                 else casadi.DM(np.asarray(a, dtype=float)) for a in args]
         sizes = [a.numel() for a in args]
@@ -200,7 +198,7 @@ def _select_axial(axial_on, axial_off, thrusting):
     """Power-on / power-off axial force; a number or symbol in [0, 1] blends linearly."""
     if isinstance(thrusting, (bool, np.bool_)):
         return axial_on if thrusting else axial_off
-    if not _is_symbolic(thrusting):
+    if not is_symbolic(thrusting):
         fraction = float(thrusting)
         if not 0.0 <= fraction <= 1.0:
             raise ModelError(f"thrusting = {thrusting!r}: must be a bool or a number in [0, 1]")

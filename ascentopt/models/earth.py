@@ -32,19 +32,13 @@ from ..constants import (
     WGS84_ROTATION_RATE,
 )
 from ..errors import ModelError
+from ..symbolic import as_casadi
 
 EARTH_MODELS = ("flat", "spherical", "spherical-rotating", "oblate")
 
 #: Fixed-point iterations of the geodetic-latitude solution; 4 gives < 1 mm below 1000 km
 #: (each iteration gains about three orders of magnitude at e^2 = 0.0067).
 _GEODETIC_ITERATIONS = 4
-
-
-def _vec(value):
-    """A numeric 3-vector as a casadi DM column; symbols pass through unchanged."""
-    if isinstance(value, (ca.SX, ca.MX, ca.DM)):
-        return value
-    return ca.DM(np.asarray(value, dtype=float).reshape(3, 1))
 
 
 @dataclass(frozen=True)
@@ -93,7 +87,7 @@ class Earth:
 
     def air_relative_velocity(self, position, velocity):
         """Velocity relative to the atmosphere that turns with the Earth: v - omega x r (ECI)."""
-        return _vec(velocity) - ca.cross(self.rotation_vector, _vec(position))
+        return as_casadi(velocity, 3) - ca.cross(self.rotation_vector, as_casadi(position, 3))
 
     def eci_from_ecef_matrix(self, time):
         """Rotation matrix taking Earth-fixed components to ECI components at ``time``."""
@@ -109,7 +103,7 @@ class Earth:
         a_J2 = -(3/2) J2 mu R^2 / r^5 * [x (1 - 5 z^2/r^2), y (1 - 5 z^2/r^2), z (3 - 5 z^2/r^2)].
         The flat model returns ``-surface_gravity * flat_up``.
         """
-        r = _vec(position)
+        r = as_casadi(position, 3)
         if self.model == "flat":
             return -self.surface_gravity * ca.DM(self.flat_up) + 0 * r
         r2 = ca.dot(r, r)
@@ -130,7 +124,7 @@ class Earth:
     def altitude(self, position):
         """Height above the surface (m): geodetic for "oblate", radial for spheres,
         along the launch vertical for "flat". ``position`` in ECI or Earth-fixed (same result)."""
-        r = _vec(position)
+        r = as_casadi(position, 3)
         if self.model == "flat":
             return ca.dot(r, ca.DM(self.flat_up)) - self.radius
         if self.model == "oblate":
@@ -145,7 +139,7 @@ class Earth:
         h = rho cos(phi) + (z + e^2 N sin(phi)) sin(phi) - N  (well conditioned at all latitudes).
         For spheres this reduces to geocentric latitude and radial altitude.
         """
-        r = _vec(position_ecef)
+        r = as_casadi(position_ecef, 3)
         x, y, z = r[0], r[1], r[2]
         rho = ca.sqrt(x * x + y * y)
         longitude = ca.atan2(y, x)

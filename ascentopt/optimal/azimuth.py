@@ -10,9 +10,7 @@ Earth's rotation, so Ipopt starts next to the new optimum -- on the previous fin
 
 Why a planar ascent when one NLP with the yaw free carries at least as much: the planar optimum is
 what a constant-azimuth program (the engineering methods, a flight computer without yaw steering)
-flies. Both solve every reachable target of the thesis-vehicle sweep in benchmarks/warm_starts.py
-(with and without ``--yaw-steering``, q-alpha limit on); an earlier version of the yaw-steering NLP
-did not, which is why this module was first written.
+flies.
 """
 
 from __future__ import annotations

@@ -2,10 +2,8 @@
 
 A mesh-refinement round starts from the previous optimum interpolated onto the new mesh; given
 the multipliers too (Ipopt's ``warm_start_init_point``) and a barrier parameter near the one the
-previous solve ended with, it converges in a few iterations instead of re-deriving the duals:
-thesis_300km, round 0 -> round 1, 28 iterations from the primal point alone, 7 with the
-multipliers carried over (experiment of the session that added this module; the iteration
-counts per round are in every result's ``mesh_history``).
+previous solve ended with, it converges in a few iterations instead of re-deriving the duals
+(the iteration counts per round are in every result's ``mesh_history``).
 
 The multipliers of a collocated problem are densities times local weights, so they are moved as
 densities:

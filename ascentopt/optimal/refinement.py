@@ -5,38 +5,25 @@ the optimal controls, against the NLP (``max_position_error_m`` at the mesh boun
 ``insertion_velocity_error_m_s``). Re-integrating each interval from the NLP state at its start
 gives its *local* errors dr_k (m) and dv_k (m/s) at its end. Two rules, by the size of the miss:
 
-**A miss of up to 8 tolerances** (the usual last refinement) is closed in one round by a
-prediction. The global miss is what the local errors grow into: a velocity error made at t_k
-becomes a position error dv_k (t_f - t_k) by the end of the flight, and arrives at insertion as a
-velocity error. So each interval gets two shares of the tolerances,
+**A miss of up to 8 tolerances** is closed in one round by a prediction. A velocity error made at
+t_k becomes a position error dv_k (t_f - t_k) by the end of the flight, so each interval gets two
+shares of the tolerances,
 
     position share  s_r,k = (dr_k + dv_k (t_f - t_k)) / mesh_tolerance
     velocity share  s_v,k = dv_k / mesh_velocity_tolerance
 
-Their sums over-estimate the measured global errors (the local errors point different ways and
-partly cancel), so each is scaled by measured / sum. Then, one piece at a time, the interval whose
-scaled share is now largest gets one more piece, until the scaled sums predict global errors below
-half the tolerances (at most 3 pieces per interval, at most twice the intervals per round). An
-interval in n pieces is counted as n^3 times more accurate: where the trajectory is smooth
-Hermite-Simpson's local error falls as n^4, but across the corner where a rate or attitude limit
-starts or ends it falls more slowly (thesis_300km's pitch-over intervals, split in two, went from
-0.022-0.032 m/s to two halves of 0.005-0.006 m/s each: a factor 2-3).
+each scaled so that its sum equals the measured global error (the local errors partly cancel).
+Then, one piece at a time, the interval whose scaled share is largest gets one more piece, until
+the prediction is below half the tolerances (at most 3 pieces per interval, at most twice the
+intervals per round). An interval in n pieces counts as n^3 times more accurate: Hermite-Simpson's
+local error falls as n^4 where the trajectory is smooth, more slowly across the corner where a rate
+or attitude limit starts or ends. Local position errors alone miss the early velocity errors that
+a long flight turns into most of the miss.
 
-Why shares and not the local position errors: on thesis_300km's first round the largest local
-position error was 0.35 m and the global miss 10.7 m / 0.026 m/s. Four pitch-over intervals with
-0.02-0.03 m/s local velocity errors, flown 400 s more, made most of it. Splitting by local position
-error took two more rounds (14 then 36 nodes added); the shares find those intervals in one.
-
-**A larger miss** (a first round on a coarse mesh) is approached by halving the intervals whose
-local position error is within a factor 4 of the worst of the ascent or above 2 % of the mesh
-tolerance. Halving the worst few removed far more than the prediction counts (thesis 400 km planar
-at 30 deg: 124.6 m -> 3.6 m from 18 intervals, a factor 35 where n^3 counts 8), and the prediction
-refined everything: 167 -> 329 nodes on thesis_400km, where halving got by with 229 in two
-rounds. The shares in this rule took thesis_400km to 223 nodes in one round, but the yaw-steering
-payload-map neighbours then warm started from the finer planar seed meshes ran out of iterations
-(tests/integration/test_studies.py), so it stays on the local position errors. The 2 % rule: many intervals of a few metres (Delta III
-flown directly to 777.8 km at 80.6 deg: a worst local error of 16 m, many of 3 m) add up to a miss
-of hundreds of metres which splitting only the worst few never removes.
+**A larger miss** (a first round on a coarse mesh) halves the intervals whose local position error
+is within a factor 4 of the worst of the ascent or above 2 % of the mesh tolerance: halving the
+worst few removes far more than the prediction counts, and the 2 % rule catches many intervals of a
+few metres that add up to a miss the worst few never remove.
 
 ``python benchmarks/solve_times.py`` compares the prediction's constants.
 """
