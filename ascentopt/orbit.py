@@ -194,6 +194,27 @@ def state_from_elements(elements: OrbitalElements, mu: float):
 
 # -- CasADi terminal-condition helpers -------------------------------------------------------
 
+def sin_flight_path_angle(position, velocity):
+    """sin of the flight-path angle of ``velocity`` above the local horizontal at ``position``
+    (r.v / |r||v|). CasADi values give an expression (smooth where the angle itself is not, at
+    +-90 deg); numbers a float, or an array for 3 x n columns of states."""
+    if isinstance(position, (ca.SX, ca.MX)) or isinstance(velocity, (ca.SX, ca.MX)):
+        return ca.dot(position, velocity) / (ca.norm_2(position) * ca.norm_2(velocity))
+    r, v = np.asarray(position, float), np.asarray(velocity, float)
+    speed = np.linalg.norm(v, axis=0)
+    ratio = np.sum(r * v, axis=0) / (np.linalg.norm(r, axis=0) * np.maximum(speed, 1e-9))
+    return np.clip(ratio, -1.0, 1.0) if ratio.ndim else float(min(1.0, max(-1.0, ratio)))
+
+
+def flight_path_angle(position, velocity):
+    """The one home of the flight-path angle (rad) of ``velocity`` above the local horizontal at
+    ``position``: inertial for an inertial velocity, Earth-relative for an Earth-relative one. A
+    float for one state, an array for 3 x n columns; 0 at zero speed."""
+    sine = sin_flight_path_angle(position, velocity)
+    return ca.asin(sine) if isinstance(sine, (ca.SX, ca.MX)) else (
+        np.arcsin(sine) if np.ndim(sine) else math.asin(sine))
+
+
 def angular_momentum(position, velocity):
     """h = r x v (3x1), m^2/s."""
     return ca.cross(as_column_vector(position), as_column_vector(velocity))

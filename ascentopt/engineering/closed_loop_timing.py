@@ -16,6 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import ProblemError
+from ..orbit import flight_path_angle
 from .closed_loop_law import (
     THESIS_GAMMA_RATE_BURN,
     THESIS_GAMMA_RATE_COAST,
@@ -79,7 +80,7 @@ def predicted_altitudes(problem, turn_times, states, *, gamma_rates=(THESIS_GAMM
     r, v, mass = x[0:3], x[3:6], x[6]
     radius = np.linalg.norm(r, axis=0)
     speed = np.linalg.norm(v, axis=0)
-    gamma1 = np.arcsin(np.clip(np.sum(r * v, axis=0) / (radius * speed), -1.0, 1.0))
+    gamma1 = flight_path_angle(r, v)
     rate_burn, rate_coast = gamma_rates
     horizon = burn_end + problem.phases[roles.ignition_coast].max_duration
     t2 = _predicted_ignition(t1, gamma1, burn_end, gamma_rates, ignition_time, horizon)

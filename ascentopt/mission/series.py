@@ -8,6 +8,7 @@ import math
 import numpy as np
 
 from ..constants import G0
+from ..orbit import flight_path_angle
 
 
 def phase_series(problem, dynamics, propulsion, times, states, controls,
@@ -22,9 +23,8 @@ def phase_series(problem, dynamics, propulsion, times, states, controls,
         values = function.map(states.shape[1])(states, controls)
         named = {k: np.asarray(v).ravel() for k, v in zip(function.name_out(), values)}
     r, v = states[0:3], states[3:6]
-    radius = np.linalg.norm(r, axis=0)
     speed = np.linalg.norm(v, axis=0)
-    fpa = np.arcsin(np.clip(np.sum(r * v, axis=0) / (radius * np.maximum(speed, 1e-9)), -1, 1))
+    fpa = flight_path_angle(r, v)
     # Earth-fixed position -> geocentric latitude/longitude
     angle = earth.rotation_rate * times
     x_fixed = np.cos(angle) * r[0] + np.sin(angle) * r[1]

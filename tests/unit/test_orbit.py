@@ -297,3 +297,17 @@ def test_launch_azimuth_rotating_baikonur_value():
     # 62.60 deg inertial -> 61.45 deg Earth-relative for v_orb = 7784 m/s (the site adds 325 m/s eastward).
     value = math.degrees(ob.launch_azimuth_rotating(deg(51.6), deg(45.6), 7784.0))
     assert value == pytest.approx(61.45, abs=0.01)
+
+
+def test_flight_path_angle_from_geometry():
+    # velocity 30 deg above the local horizontal, by construction: v = 1 km/s (sin 30, cos 30, 0)
+    # at r = (7000 km, 0, 0); a radial velocity is 90 deg, a horizontal one 0
+    r = np.array([7.0e6, 0.0, 0.0])
+    v = 1e3 * np.array([0.5, math.sqrt(3.0) / 2.0, 0.0])
+    assert math.degrees(ob.flight_path_angle(r, v)) == pytest.approx(30.0, abs=1e-12)
+    columns = ob.flight_path_angle(np.column_stack([r, r, r]),
+                                   np.column_stack([v, [1.0, 0.0, 0.0], [0.0, 0.0, -1.0]]))
+    assert np.degrees(columns) == pytest.approx([30.0, 90.0, 0.0], abs=1e-12)
+    rs, vs = ca.SX.sym("r", 3), ca.SX.sym("v", 3)
+    f = ca.Function("f", [rs, vs], [ob.flight_path_angle(rs, vs)])
+    assert math.degrees(float(f(r, v))) == pytest.approx(30.0, abs=1e-12)
