@@ -62,6 +62,10 @@ class Propulsion:
     def burning(self) -> bool:
         return self.vacuum_thrust > 0
 
+    def thrust(self, ambient_pressure: float = 0.0) -> float:
+        """Full-throttle thrust (N) at ``ambient_pressure`` (Pa): vacuum thrust less the exit-area loss."""
+        return self.vacuum_thrust - self.exit_area * ambient_pressure
+
 
 @dataclass(frozen=True)
 class FlightConditions:

@@ -16,6 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import ProblemError
+from ..mission.launch import phase_propulsion
 from ..orbit import flight_path_angle
 from .closed_loop_law import (
     THESIS_GAMMA_RATE_BURN,
@@ -97,7 +98,8 @@ def predicted_altitudes(problem, turn_times, states, *, gamma_rates=(THESIS_GAMM
             return (np.cos(g_a) - np.cos(g_a + rate * (b - a))) / rate
         climb = speed * (piece(t1, mid, gamma1, rate_burn) + piece(mid, t2, gamma(mid), rate_coast))
         return radius - earth_radius + climb, gamma(t2), t2
-    thrust, mass_flow = problem.phase_thrust(problem.phases[roles.turn_burn])
+    propulsion = phase_propulsion(problem, problem.phases[roles.turn_burn])
+    thrust, mass_flow = propulsion.vacuum_thrust, propulsion.mass_flow
     mu = problem.earth.mu
 
     def rates(t, h, vel, burning):

@@ -17,7 +17,7 @@ from typing import Any
 from .. import constants
 from ..errors import ModelError, ProblemError
 from ..models.aero import make_aero
-from ..models.atmosphere import make_atmosphere
+from ..models.atmosphere import US76_SEA_LEVEL_PRESSURE, make_atmosphere
 from ..models.earth import EARTH_MODELS, Earth
 from ..models.propulsion import Engine
 from ..models.vehicle import Jettisonable, PropulsiveElement, Vehicle
@@ -30,7 +30,6 @@ ATMOSPHERES = ("us76", "exponential", "none")
 AERO_MODELS = ("table", "constant-drag", "none")
 
 #: sea-level pressure used for the lift-off thrust-to-weight check (US76), Pa
-_SEA_LEVEL_PRESSURE = 101325.0
 #: relative slack when comparing planned burn time with the propellant on board
 _BURN_SLACK = 1e-6
 
@@ -266,14 +265,18 @@ class MissionProblem:
         of a stage; only those can hold one): the plan leaves it unburned, the flight may burn it."""
         return sum(self.vehicle.element(n).total_propellant_reserve for n in self.phases[-1].burning)
 
-    def phase_thrust(self, phase: Phase, ambient_pressure: float = 0.0) -> tuple[float, float]:
-        """(total thrust N, total mass flow kg/s) of a phase at full throttle."""
-        thrust = flow = 0.0
-        for name in phase.burning:
-            element = self.vehicle.element(name)
-            thrust += element.count * float(element.engine.thrust(ambient_pressure))
-            flow += element.mass_flow
-        return thrust, flow
+    @property
+    def pad_pressure(self) -> float:
+        """Ambient pressure (Pa) at which lift-off thrust is judged: US76 sea level, or 0 without
+        an atmosphere."""
+        return US76_SEA_LEVEL_PRESSURE if self.atmosphere_kind != "none" else 0.0
+
+    def liftoff_thrust_and_weight(self) -> tuple[float, float]:
+        """(thrust, weight) in N at lift-off: the first phase's thrust at :attr:`pad_pressure`
+        against the lift-off mass times the surface gravity at the launch latitude."""
+        from .launch import phase_propulsion
+        thrust = phase_propulsion(self, self.phases[0]).thrust(self.pad_pressure)
+        return thrust, self.vehicle.liftoff_mass * self.earth.surface_gravity_at(self.launch_site.latitude)
 
 
 def _is_element(vehicle: Vehicle, name: str) -> bool:
@@ -727,8 +730,7 @@ def _check_liftoff_thrust(problem: MissionProblem) -> None:
     first = problem.phases[0]
     if first.is_coast:
         raise ProblemError("phases[0].kind", "the first phase must be a burn (lift-off)")
-    thrust, _ = problem.phase_thrust(first, _SEA_LEVEL_PRESSURE if problem.atmosphere_kind != "none" else 0.0)
-    weight = problem.vehicle.liftoff_mass * problem.earth.surface_gravity_at(problem.launch_site.latitude)
+    thrust, weight = problem.liftoff_thrust_and_weight()
     if thrust <= weight:
         raise ProblemError("phases[0].burning",
                            f"lift-off thrust {thrust / 1e3:.1f} kN does not exceed the weight "

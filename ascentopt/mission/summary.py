@@ -7,9 +7,9 @@ from dataclasses import dataclass
 
 from ..constants import G0
 from ..models.vehicle import ideal_delta_v
+from .launch import phase_propulsion
 from .problem import MissionProblem
 
-_SEA_LEVEL_PRESSURE = 101325.0
 
 
 @dataclass(frozen=True)
@@ -85,10 +85,9 @@ def summarize(problem: MissionProblem) -> MissionSummary:
         if phase.is_coast:
             phases.append(PhaseSummary(phase.name, (), duration, start, end, None, 0.0, None))
             continue
-        vacuum_thrust, flow = problem.phase_thrust(phase, 0.0)
-        isp = vacuum_thrust / (G0 * flow)
-        ambient = _SEA_LEVEL_PRESSURE if index == 0 and problem.atmosphere_kind != "none" else 0.0
-        thrust_now, _ = problem.phase_thrust(phase, ambient)
+        propulsion = phase_propulsion(problem, phase)
+        isp = propulsion.vacuum_thrust / (G0 * propulsion.mass_flow)
+        thrust_now = propulsion.thrust(problem.pad_pressure if index == 0 else 0.0)
         weight = start * problem.earth.surface_gravity_at(problem.launch_site.latitude)
         phases.append(PhaseSummary(phase.name, phase.burning, duration, start, end, isp,
                                    ideal_delta_v(isp, start, end, G0), thrust_now / weight))

@@ -21,9 +21,6 @@ import numpy as np
 from ..constants import G0
 from ..errors import ProblemError
 
-#: sea-level pressure for the lift-off thrust-to-weight check of a variant, Pa (as problem.py)
-SEA_LEVEL_PRESSURE = 101325.0
-
 
 # -- mission variants --------------------------------------------------------------------------
 
@@ -62,10 +59,7 @@ def sized_stage(element, wet_mass: float, propellant_fraction: float | None = No
 
 def check_liftoff(problem, option: str) -> None:
     """The mission reader's lift-off thrust-to-weight rule, for a variant built by a study."""
-    first = problem.phases[0]
-    pressure = SEA_LEVEL_PRESSURE if problem.atmosphere_kind != "none" else 0.0
-    thrust, _ = problem.phase_thrust(first, pressure)
-    weight = problem.vehicle.liftoff_mass * problem.earth.surface_gravity_at(problem.launch_site.latitude)
+    thrust, weight = problem.liftoff_thrust_and_weight()
     if thrust <= weight:
         raise ProblemError(option, f"gives a lift-off thrust of {thrust / 1e3:.1f} kN, not above the "
                                    f"weight {weight / 1e3:.1f} kN (thrust-to-weight {thrust / weight:.2f})")

@@ -202,8 +202,7 @@ class SplitStudy:
 def _point(problem, share, role, solved: Solved) -> SplitPoint:
     r = solved.result
     s1, s2 = problem.vehicle.stages[:2]
-    weight = problem.vehicle.liftoff_mass * problem.earth.surface_gravity_at(problem.launch_site.latitude)
-    thrust, _ = problem.phase_thrust(problem.phases[0], 101325.0 if problem.atmosphere_kind != "none" else 0.0)
+    thrust, weight = problem.liftoff_thrust_and_weight()
     return SplitPoint(share, role, r.success, r.objective if r.success else None, (s1.mass, s2.mass),
                       (s1.vacuum_thrust / 1e3, s2.vacuum_thrust / 1e3), thrust / weight, r.iterations,
                       solved.seconds, solved.start, r.accuracy.get("max_position_error_m"),
