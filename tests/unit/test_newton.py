@@ -181,8 +181,19 @@ def test_time_to_apogee_is_keplerian():
 
 
 def test_default_stage1_cutoff_angles():
-    assert nw.default_stage1_cutoff_fpa(load("thesis_300km")) == pytest.approx(26.5)
-    assert nw.default_stage1_cutoff_fpa(load("delta_iii")) == pytest.approx(4 + 1350 / 261)
+    # theta_1k* = 4 + 1350 / t_1k deg within [5, 35] deg (the program's documented fit), worked by hand
+    # from the stage-1 cut-off times t_1k of the sources:
+    #   thesis Table 3.2, stage-1 burn time 60 s:          4 + 1350 / 60  = 4 + 22.5        = 26.5 deg
+    #   Betts 2010 Ex. 6.15, stage 1 burns to t = 261 s:   4 + 1350 / 261 = 4 + 5.172414    = 9.172414 deg
+    #   a 30 s stage-1 burn:                               4 + 1350 / 30  = 49 deg  -> the 35 deg cap
+    #   a 1500 s stage-1 burn:                             4 + 1350 / 1500 = 4.9 deg -> the 5 deg floor
+    thesis = load("thesis_300km")
+    assert nw.default_stage1_cutoff_fpa(thesis) == pytest.approx(26.5, abs=1e-9)
+    assert nw.default_stage1_cutoff_fpa(load("delta_iii")) == pytest.approx(9.172414, abs=1e-6)
+    for burn, expected in [(30.0, 35.0), (1500.0, 5.0)]:
+        stage1 = replace(thesis.phases[0], duration=burn)
+        problem = replace(thesis, phases=(stage1, *thesis.phases[1:]))
+        assert nw.default_stage1_cutoff_fpa(problem) == pytest.approx(expected, abs=1e-9), burn
 
 
 # -- the iteration and its records --------------------------------------------------------------
