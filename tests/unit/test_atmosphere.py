@@ -504,18 +504,27 @@ def test_tabulated_us76_default_nodes_every_kilometre_over_the_standard():
     assert US76_SEA_LEVEL_DENSITY == 1.2250          # NOAA-S/T 76-1562 Table I, geometric 0 km
 
 
-@pytest.mark.parametrize("altitude, density", [
-    (0.0, 1.2250),          # NOAA-S/T 76-1562 Table I, geometric 0 km
-    (5_000.0, 7.3643e-1),   # NOAA-S/T 76-1562 Table I, geometric 5 km
-    (20_000.0, 8.8910e-2),  # NOAA-S/T 76-1562 Table I, geometric 20 km
-    (50_000.0, 1.0269e-3),  # NOAA-S/T 76-1562 Table I, geometric 50 km
+# rho/rho0 and rho as printed in NOAA-S/T 76-1562 (U.S. Standard Atmosphere 1976) Table I, geometric
+# altitude, rho0 = 1.2250 kg/m^3. The rows are ones whose exact ratio lies well away from a rounding
+# tie in the fifth figure (20 km, 7.25795e-2, is a tie to 3e-7 and is left out).
+@pytest.mark.parametrize("altitude, ratio, density", [
+    (0.0, 1.0000, 1.2250),               # NOAA-S/T 76-1562 Table I, geometric 0 km
+    (5_000.0, 6.0117e-1, 7.3643e-1),     # NOAA-S/T 76-1562 Table I, geometric 5 km
+    (10_000.0, 3.3756e-1, 4.1351e-1),    # NOAA-S/T 76-1562 Table I, geometric 10 km
+    (30_000.0, 1.5029e-2, 1.8410e-2),    # NOAA-S/T 76-1562 Table I, geometric 30 km
+    (50_000.0, 8.3827e-4, 1.0269e-3),    # NOAA-S/T 76-1562 Table I, geometric 50 km
+    (70_000.0, 6.7615e-5, 8.2829e-5),    # NOAA-S/T 76-1562 Table I, geometric 70 km
 ])
-def test_tabulated_us76_nodes_are_five_figure_density_ratios(altitude, density):
-    """At a node the density is 1.2250 kg/m^3 times rho/rho0 rounded to five figures."""
+def test_tabulated_us76_nodes_are_five_figure_density_ratios(altitude, ratio, density):
+    """At a node the table holds Table I's five-figure rho/rho0 and gives 1.2250 kg/m^3 times it."""
+    # Hand check of the 5 km row (Table 4 troposphere, L = -6.5 K/km', eq. 18 and 33a):
+    #   H = r0 Z / (r0 + Z) = 6356766 * 5000 / 6361766 = 4996.070 m'
+    #   T = 288.15 - 0.0065 * 4996.070 = 255.6755 K, T / T0 = 0.887300
+    #   rho/rho0 = (T / T0) ** (g0 M0 / (R* |L|) - 1) = 0.887300 ** 4.255876 = 0.601166 -> 6.0117e-1
     table = TabulatedUS76()
-    ratio = table.density(altitude) / 1.2250
-    assert ratio == float(f"{us76(altitude).density / 1.2250:.4e}")
-    assert rel_err(table.density(altitude), density) < 2e-5
+    assert table.density(altitude) / 1.2250 == pytest.approx(ratio, rel=1e-12)   # the rounded ratio
+    # and Table I's density: two five-figure roundings, each within half a unit of the fifth figure
+    assert rel_err(table.density(altitude), density) < 1e-4
 
 
 def test_tabulated_us76_interpolates_linearly_and_over_estimates_between_nodes():
