@@ -28,7 +28,10 @@ def test_solve_succeeds(result):
 
 
 def test_final_mass_matches_betts(result):
+    # Betts leaves the thrust direction free; the attitude states with free rates (and their tiny
+    # rate regularisation) must not move the optimum: both transcriptions agree with SOCS to 0.01 kg.
     assert result.final_mass == pytest.approx(BETTS_FINAL_MASS, abs=0.01)
+    assert math.isfinite(result.objective)
 
 
 def test_final_time_matches_betts(result):
@@ -56,14 +59,6 @@ def test_transcriptions_agree():
     hs, radau = solved("delta_iii", "hermite-simpson"), solved("delta_iii", "radau")
     assert hs.final_mass == pytest.approx(radau.final_mass, abs=0.01)
     assert hs.insertion.time == pytest.approx(radau.insertion.time, abs=0.005)
-
-
-def test_attitude_model_does_not_move_betts_optimum():
-    # Betts leaves the thrust direction free; the attitude states with free rates (and their tiny
-    # rate regularisation) must not change the optimum: both meshes agree with SOCS to 0.01 kg.
-    result = solved("delta_iii", "radau")
-    assert abs(result.final_mass - BETTS_FINAL_MASS) < 0.01
-    assert math.isfinite(result.objective)
 
 
 def test_costate_estimates_agree_between_transcriptions():
