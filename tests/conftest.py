@@ -11,13 +11,13 @@ ROOT = Path(__file__).resolve().parents[1]
 PROBLEMS = ROOT / "problems"
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def load(name: str):
     from ascentopt import MissionProblem
     return MissionProblem.from_toml(PROBLEMS / f"{name}.toml")
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def solved(name: str, transcription: str = "hermite-simpson"):
     from ascentopt import solve
     return solve(load(name), transcription=transcription)

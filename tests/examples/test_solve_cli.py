@@ -28,7 +28,7 @@ def test_solve_delta_iii_writes_results(tmp_path):
         assert key in data["insertion"]
     assert data["success"] is True
     assert abs(data["final_mass_kg"] - 7529.712) < 0.01          # Betts 2010 Ex. 6.15
-    assert [p["name"] for p in data["phases"]][0] == "6 solids + core"
+    assert data["phases"][0]["name"] == "6 solids + core"
     header = (tmp_path / "trajectory.csv").read_text().splitlines()[0]
     assert header.startswith("phase,time [s],altitude [m]")
     assert (tmp_path / "trajectory.png").stat().st_size > 10000

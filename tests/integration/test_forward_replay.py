@@ -6,9 +6,9 @@ Measured: thesis_300km 1.0 m / 0.003 m/s, Delta III 1.4 m / 0.001 m/s."""
 
 import pytest
 
-from tests.conftest import load, solved
 from ascentopt.simulate.forward import simulate
 from ascentopt.simulate.laws import AttitudeProfile
+from tests.conftest import load, solved
 
 
 @pytest.mark.parametrize("name", ["delta_iii", "thesis_300km"])

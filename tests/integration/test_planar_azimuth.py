@@ -9,7 +9,7 @@ a 400 km circular orbit inclined 45 deg from its 22.4 deg launch latitude, maxim
 import math
 import tomllib
 from dataclasses import replace
-from functools import lru_cache
+from functools import cache
 
 import numpy as np
 import pytest
@@ -25,7 +25,7 @@ from ..conftest import PROBLEMS
 INCLINATION = math.radians(45.0)
 
 
-@lru_cache(maxsize=None)
+@cache
 def mission():
     data = tomllib.loads((PROBLEMS / "thesis_400km.toml").read_text())
     data["launch_site"].pop("azimuth_deg")
@@ -35,7 +35,7 @@ def mission():
     return ascentopt.MissionProblem.from_dict(data)
 
 
-@lru_cache(maxsize=None)
+@cache
 def solved():
     return ascentopt.solve(mission())
 

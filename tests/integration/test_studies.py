@@ -31,7 +31,6 @@ import pytest
 from ascentopt.errors import ProblemError
 from tests.conftest import PROBLEMS, load, solved
 
-
 # -- CLI helper: `ascentopt study ...` as the command line runs it --------------------------------------
 
 def run_cli(argv: list[str]) -> int:
@@ -214,7 +213,7 @@ def test_payload_map_2x2_runs_locally(local_map):
     assert sum(s.startswith("planar seed") for s in starts) == 1          # one seed, the rest warm
     assert sum(s.startswith("warm start from") for s in starts) == 3
     lines = (out / "payload_map.jsonl").read_text().splitlines()
-    assert len(lines) == 4 and len({json.loads(l)["key"] for l in lines}) == 4
+    assert len(lines) == 4 and len({json.loads(line)["key"] for line in lines}) == 4
 
 
 def test_payload_map_rerun_solves_nothing(local_map):
@@ -236,7 +235,7 @@ def test_payload_map_resumes_an_interrupted_run_on_a_local_cluster(local_map, tm
     shutil.copytree(out, resumed_dir)
     checkpoint = resumed_dir / "payload_map.jsonl"
     lines = checkpoint.read_text().splitlines()
-    kept = {json.loads(l)["key"] for l in lines[:2]}
+    kept = {json.loads(line)["key"] for line in lines[:2]}
     checkpoint.write_text("\n".join(lines[:2]) + "\n")
     with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
                                   dashboard_address=None) as cluster:
@@ -247,7 +246,7 @@ def test_payload_map_resumes_an_interrupted_run_on_a_local_cluster(local_map, tm
     assert result.complete and not result.failed
     assert abs(result.grid() - first.grid()).max() < 0.3      # the same optimum, up to mesh noise
     lines = checkpoint.read_text().splitlines()
-    assert len(lines) == 4 and len({json.loads(l)["key"] for l in lines}) == 4
+    assert len(lines) == 4 and len({json.loads(line)["key"] for line in lines}) == 4
 
 
 def test_payload_map_refuses_another_missions_checkpoint(local_map):
@@ -292,10 +291,10 @@ def sensitivity_base():
 
 
 def test_sensitivity_parameters_are_opt_in(sensitivity_base):
-    from ascentopt.optimal.nlp import build_nlp
     from ascentopt.mission.launch import launch_geometry, make_dynamics
-    from ascentopt.optimal.solve import initial_meshes
+    from ascentopt.optimal.nlp import build_nlp
     from ascentopt.optimal.scaling import CanonicalUnits
+    from ascentopt.optimal.solve import initial_meshes
     from ascentopt.transcription import make_transcription
     problem = load("thesis_300km")
     frame, state = launch_geometry(problem)

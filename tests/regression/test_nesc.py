@@ -10,7 +10,7 @@ strict xfail that names the cause, and a companion test shows that removing the 
 case within the spread (or the limit).
 """
 
-from functools import lru_cache
+from functools import cache
 
 import numpy as np
 import pytest
@@ -23,7 +23,7 @@ SLUG_PER_FT3 = (4.4482216152605 / 0.3048) / 0.3048 ** 3     # kg/m^3
 FOOT_POUND = 4.4482216152605 * 0.3048                       # N m
 
 
-@lru_cache(maxsize=None)
+@cache
 def flown(case, conventions="model", atmosphere="us76"):
     return nesc.run_case(case, conventions=conventions, atmosphere=atmosphere)
 

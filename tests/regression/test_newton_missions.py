@@ -26,7 +26,7 @@ MISSIONS = ["thesis_300km", "thesis_400km", "delta_iii"]
 DELTA = {"a_m": 24361140.0, "e": 0.7308, "inclination_deg": 28.5, "argp_deg": 130.5}   # Betts 2010 Ex. 6.15
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def designed(name: str):
     return design_newton(load(name))
 

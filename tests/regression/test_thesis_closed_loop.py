@@ -33,12 +33,12 @@ from ascentopt.simulate.forward import FlightModel
 from tests.conftest import load, solved
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def model(name):
     return FlightModel(load(name))
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def fly(name, **options):
     """fly_closed_loop, cached: every distinct case is flown once per session."""
     return fly_closed_loop(load(name), model=model(name), **options)

@@ -343,7 +343,7 @@ def test_constructor_validation():
         AeroTable(mach, np.radians([0.0, 30.0, 70.0]), good, good, odd, -odd, 1.0, 1.0)
     with pytest.raises(ModelError, match=r"normal must have shape .* \(2, 3\)"):
         AeroTable(mach, alpha, good, good, odd[:, :2], -odd, 1.0, 1.0)
-    with pytest.raises(ModelError, match="reference_area = -1.*> 0"):
+    with pytest.raises(ModelError, match=r"reference_area = -1.*> 0"):
         AeroTable(mach, alpha, good, good, odd, -odd, -1.0, 1.0)
     with pytest.raises(ModelError, match="reference_length"):
         AeroTable(mach, alpha, good, good, odd, -odd, 1.0, 0.0)
@@ -363,7 +363,7 @@ def test_constant_drag_and_no_aero_coefficients():
     assert isinstance(model.coefficients(1.0, alpha)[1], casadi.SX)
     assert NoAero().coefficients(2.0, 0.4, True) == (0.0, 0.0, 0.0)
     assert NoAero().coefficients(np.ones(2), np.zeros(2))[0].tolist() == [0.0, 0.0]
-    with pytest.raises(ModelError, match="drag_coefficient = -0.1"):
+    with pytest.raises(ModelError, match=r"drag_coefficient = -0\.1"):
         ConstantDrag(-0.1, 1.0)
     with pytest.raises(ModelError, match="reference_area"):
         ConstantDrag(0.5, 0.0)

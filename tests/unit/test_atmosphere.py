@@ -29,10 +29,10 @@ from ascentopt.errors import ModelError
 from ascentopt.models import atmosphere as atm
 from ascentopt.models.atmosphere import (
     ATMOSPHERE_KINDS,
+    US76_SEA_LEVEL_DENSITY,
     Atmosphere,
     AtmosphereState,
     ExponentialAtmosphere,
-    US76_SEA_LEVEL_DENSITY,
     NoAtmosphere,
     SmoothUS76,
     TabulatedUS76,

@@ -10,14 +10,31 @@ import casadi as ca
 import numpy as np
 import pytest
 
-from ascentopt.frames import (body_axis_from_pitch_yaw, launch_frame_matrix, matrix_from_quaternion,
-                              quaternion_from_matrix, quaternion_multiply, quaternion_rate,
-                              rotation_y)
+from ascentopt.frames import (
+    body_axis_from_pitch_yaw,
+    launch_frame_matrix,
+    matrix_from_quaternion,
+    quaternion_from_matrix,
+    quaternion_multiply,
+    quaternion_rate,
+    rotation_y,
+)
 from ascentopt.models.propulsion import gimballed_thrust_body
-from ascentopt.simulate.autopilot import (AttitudeHistory, EnergyCutoff, HistoryPhase, as_history,
-                                          attitude_error, command_body_rates, command_quaternion,
-                                          design_bandwidth, gimbal_commands, path_correction,
-                                          pid_gains, terminal_gains, time_to_go)
+from ascentopt.simulate.autopilot import (
+    AttitudeHistory,
+    EnergyCutoff,
+    HistoryPhase,
+    as_history,
+    attitude_error,
+    command_body_rates,
+    command_quaternion,
+    design_bandwidth,
+    gimbal_commands,
+    path_correction,
+    pid_gains,
+    terminal_gains,
+    time_to_go,
+)
 
 MU = 3.986004418e14
 
@@ -45,7 +62,7 @@ def test_bandwidth_rule_covers_the_unstable_airframe():
 
 def test_gains_work_on_symbols():
     mu = ca.SX.sym("mu")
-    kp, kd, ki = pid_gains(mu, 1.0, 2.0, 0.7, 0.2)
+    kp, _, _ = pid_gains(mu, 1.0, 2.0, 0.7, 0.2)
     assert float(ca.Function("f", [mu], [kp])(2.0)) == pytest.approx((4 + 2 * 0.7 * 2 * 0.4 + 1) / 2)
 
 
@@ -200,7 +217,7 @@ def test_history_interpolates_with_the_rates_and_holds_outside():
     assert sample["pitch_rate"][2:] == pytest.approx([0.0, 0.0])
     assert sample["throttle"] == pytest.approx(np.ones(4))
     assert history.attitude(0, 2.5) == pytest.approx((1.5 - 0.0625, 0.0))
-    position, velocity = history.phases[0].reference(np.array([5.0]))
+    position, _ = history.phases[0].reference(np.array([5.0]))
     assert position.ravel() == pytest.approx([6.4e6 + 500, 50, 0])
     assert history.final_state()[6] == pytest.approx(np.nan, nan_ok=True)
 
@@ -236,7 +253,7 @@ def test_history_reads_the_trajectory_csv_of_solve(tmp_path):
     assert again.final_state()[:6] == pytest.approx(history.final_state()[:6])
     with open(tmp_path / "bad.csv", "w", newline="") as handle:
         csv.writer(handle).writerow(["time [s]", "pitch [deg]"])
-    with pytest.raises(ValueError, match="not a trajectory.csv"):
+    with pytest.raises(ValueError, match=r"not a trajectory\.csv"):
         AttitudeHistory.from_trajectory_csv(tmp_path / "bad.csv")
 
 
@@ -246,7 +263,7 @@ def test_any_object_with_per_phase_time_pitch_yaw_is_a_history():
             self.time, self.pitch, self.yaw = t, 1.0 - 0.01 * t, 0 * t
 
     class Profile:
-        phases = [Phase(np.linspace(0, 5, 6)), Phase(np.linspace(5, 9, 5))]
+        phases = (Phase(np.linspace(0, 5, 6)), Phase(np.linspace(5, 9, 5)))
 
     history = as_history(Profile())
     assert len(history) == 2 and history.end_time(1) == 9.0

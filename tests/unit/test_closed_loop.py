@@ -7,6 +7,7 @@ import math
 
 import numpy as np
 import pytest
+from scipy.integrate import trapezoid
 
 from ascentopt.constants import G0
 from ascentopt.engineering.closed_loop import (
@@ -28,12 +29,12 @@ from tests.conftest import load
 TURN_300KM = 115.1
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def model_300km():
     return FlightModel(load("thesis_300km"))
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def flight_300km():
     """One closed-loop flight of the 300 km mission at a fixed turn time (0.3 s)."""
     return fly_closed_loop(load("thesis_300km"), turn_time=TURN_300KM, model=model_300km())
@@ -41,7 +42,7 @@ def flight_300km():
 
 def state_at(problem, range_angle, altitude, speed, flight_path_angle, mass=600.0):
     """ECI state [r, v, m] in the launch plane, ``range_angle`` downrange of the pad (t = 0)."""
-    frame, (r0, _) = launch_geometry(problem)
+    frame, _ = launch_geometry(problem)
     up0, down0 = frame[:, 0], frame[:, 2]
     up = math.cos(range_angle) * up0 + math.sin(range_angle) * down0
     horizontal = -math.sin(range_angle) * up0 + math.cos(range_angle) * down0
@@ -190,7 +191,7 @@ def test_prediction_needs_fixed_phases_before_the_coast():
     burn = phases[2]
     phases[2] = replace(burn, duration=None, min_duration=0.5 * burn.duration, max_duration=burn.duration)
     state, _, _ = state_at(problem, 0.05, 110e3, 2500.0, math.radians(45.0), mass=5000.0)
-    with pytest.raises(ValueError, match="^phases: the turn-time prediction needs fixed phases"):
+    with pytest.raises(ValueError, match=r"^phases: the turn-time prediction needs fixed phases"):
         predicted_altitude(replace(problem, phases=phases), 120.0, state)
 
 
@@ -300,7 +301,6 @@ def test_budget_terms_match_the_recorded_series():
     flight = flight_300km().flight
     relative = delta_v_budget(flight, frame="earth-relative")
     inertial = delta_v_budget(flight, frame="inertial")
-    trapezoid = getattr(np, "trapezoid", None) or np.trapz
     steering = gravity = 0.0
     for k, phase in enumerate(flight.phases):
         s = phase.series

@@ -62,7 +62,8 @@ def test_rotation_z_maps_eci_to_earth_fixed_per_eq_2_1():
     # eq. (2.1): ECI x = R cos(lambda + w t) cos(tau) ...; rotating by w t about z gives the
     # Earth-fixed position at longitude lambda.
     radius, lon, lat, w, t = 6.4e6, 0.7, -0.4, 7.292115e-5, 5000.0
-    eci = radius * np.array([math.cos(lon + w * t) * math.cos(lat), math.sin(lon + w * t) * math.cos(lat), math.sin(lat)])
+    eci = radius * np.array([math.cos(lon + w * t) * math.cos(lat), math.sin(lon + w * t) * math.cos(lat),
+                             math.sin(lat)])
     ecef = radius * np.array([math.cos(lon) * math.cos(lat), math.sin(lon) * math.cos(lat), math.sin(lat)])
     np.testing.assert_allclose(arr(fr.rotation_z(w * t)) @ eci, ecef, atol=1e-8)
 
@@ -121,11 +122,13 @@ def test_eq_2_19_gives_the_rotation_of_eq_2_14():
     for angles in random_euler():
         q = qt.quaternion_from_euler(*angles)
         assert float(ca.norm_2(q)) == pytest.approx(1.0, abs=1e-15)
-        np.testing.assert_allclose(arr(qt.matrix_from_quaternion(q)), arr(fr.body_from_launch_matrix(*angles)), atol=1e-14)
+        np.testing.assert_allclose(arr(qt.matrix_from_quaternion(q)), arr(fr.body_from_launch_matrix(*angles)),
+                                   atol=1e-14)
         # ... and (2.19) is the product of the three elementary quaternions in sequence order
         roll, yaw, pitch = angles
         product = qt.quaternion_multiply(
-            qt.quaternion_multiply([math.cos(roll / 2), math.sin(roll / 2), 0, 0], [math.cos(yaw / 2), 0, 0, math.sin(yaw / 2)]),
+            qt.quaternion_multiply([math.cos(roll / 2), math.sin(roll / 2), 0, 0],
+                                   [math.cos(yaw / 2), 0, 0, math.sin(yaw / 2)]),
             [math.cos(pitch / 2), 0, math.sin(pitch / 2), 0])
         np.testing.assert_allclose(vec(product), vec(q), atol=1e-15)
 
@@ -135,7 +138,8 @@ def test_corrected_eq_2_21_inverts_eq_2_19():
         np.testing.assert_allclose(qt.euler_from_quaternion(qt.quaternion_from_euler(*angles)), angles, atol=1e-12)
     # scale invariance (a drifting integrated quaternion)
     angles = (0.4, -0.3, 1.2)
-    np.testing.assert_allclose(qt.euler_from_quaternion(1.01 * vec(qt.quaternion_from_euler(*angles))), angles, atol=1e-12)
+    np.testing.assert_allclose(qt.euler_from_quaternion(1.01 * vec(qt.quaternion_from_euler(*angles))), angles,
+                               atol=1e-12)
 
 
 def test_thesis_eq_2_21_as_printed_is_wrong():
@@ -150,7 +154,8 @@ def test_thesis_eq_2_21_as_printed_is_wrong():
     # atan(sin 30 / (cos 30 cos 40)) = 37.0 deg. tan(phi) = C_23 / C_22, C_22 = e0^2 - e1^2 + e2^2 - e3^2.
     e0, e1, e2, e3 = vec(qt.quaternion_from_euler(math.radians(30), 0.0, math.radians(40)))
     printed = math.degrees(math.atan(2 * (e2 * e3 + e0 * e1) / (e0**2 - e1**2 - e2**2 + e3**2)))
-    assert printed == pytest.approx(math.degrees(math.atan(0.5 / (math.cos(math.radians(30)) * math.cos(math.radians(40))))))
+    cos30, cos40 = math.cos(math.radians(30)), math.cos(math.radians(40))
+    assert printed == pytest.approx(math.degrees(math.atan(0.5 / (cos30 * cos40))))
     assert printed == pytest.approx(37.00, abs=0.01)
     assert math.degrees(qt.euler_from_quaternion([e0, e1, e2, e3])[0]) == pytest.approx(30.0, abs=1e-12)
 
@@ -158,7 +163,8 @@ def test_thesis_eq_2_21_as_printed_is_wrong():
 def test_quaternion_from_matrix_round_trip_all_shepperd_branches():
     cases = [vec(qt.quaternion_from_euler(*a)) for a in random_euler(10)]
     # rotations of ~180 deg about x, y, z exercise the three diagonal branches
-    cases += [np.array([1e-3, 1, 0, 0]), np.array([1e-3, 0, 1, 0]), np.array([1e-3, 0, 0, 1]), np.array([0, 0.6, 0, 0.8])]
+    cases += [np.array([1e-3, 1, 0, 0]), np.array([1e-3, 0, 1, 0]), np.array([1e-3, 0, 0, 1]),
+              np.array([0, 0.6, 0, 0.8])]
     for q in cases:
         q = q / np.linalg.norm(q)
         q = -q if q[0] < 0 else q
@@ -272,8 +278,8 @@ def test_velocity_frame_angles_heading_from_east():
     v = np.array([3.0, -4.0, 2.0])
     speed, gamma, heading = fr.velocity_frame_angles(v)
     # eq. (2.2)/(2.7): V_E = V cos(gamma) cos(psi), V_N = V cos(gamma) sin(psi), V_U = V sin(gamma)
-    np.testing.assert_allclose(speed * np.array([math.cos(gamma) * math.cos(heading), math.cos(gamma) * math.sin(heading),
-                                                 math.sin(gamma)]), v)
+    np.testing.assert_allclose(speed * np.array([math.cos(gamma) * math.cos(heading),
+                                                 math.cos(gamma) * math.sin(heading), math.sin(gamma)]), v)
 
 
 def test_velocity_frame_matrix_matches_eq_2_3():
@@ -315,7 +321,8 @@ def test_angle_of_attack_is_differentiable_at_zero_and_axial_flow():
 
 def test_functions_accept_symbols():
     a = ca.SX.sym("a", 3)
-    f = ca.Function("f", [a], [ca.vec(fr.body_from_launch_matrix(a[0], a[1], a[2])), qt.quaternion_from_euler(a[0], a[1], a[2])])
+    f = ca.Function("f", [a], [ca.vec(fr.body_from_launch_matrix(a[0], a[1], a[2])),
+                               qt.quaternion_from_euler(a[0], a[1], a[2])])
     c, q = f([0.1, 0.2, 0.3])
     np.testing.assert_allclose(np.asarray(c).reshape(3, 3, order="F"), arr(fr.body_from_launch_matrix(0.1, 0.2, 0.3)))
     mx = ca.MX.sym("m", 3)

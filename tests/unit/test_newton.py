@@ -18,7 +18,7 @@ from tests.conftest import load
 deg = math.radians
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def designed(name: str, payload: float | None = None):
     return nw.design_newton(load(name), payload_mass=payload)
 

@@ -204,13 +204,14 @@ def test_circular_orbit_residuals():
     radius = 6.678e6
     for nu in (0.0, 2.0, 4.0):
         r, v = ob.state_from_elements(elements(radius, 0.0, deg(51.6), deg(30), 0.0, nu), MU)
-        np.testing.assert_allclose(np.asarray(ob.circular_orbit_residuals(r, v, MU, radius, deg(51.6))).ravel(), 0, atol=1e-14)
+        residuals = ob.circular_orbit_residuals(r, v, MU, radius, deg(51.6))
+        np.testing.assert_allclose(np.asarray(residuals).ravel(), 0, atol=1e-14)
     r, v = ob.state_from_elements(elements(radius, 0.01, deg(51.6), deg(30), 0.0, 1.0), MU)
     assert np.max(np.abs(np.asarray(ob.circular_orbit_residuals(r, v, MU, radius)))) > 1e-3
     # circular equatorial: finite jacobian (with and without the inclination row)
     r, v = ob.state_from_elements(elements(radius, 0.0, 0.0, 0.0, 0.0, 1.0), MU)
     for inclination in (None, 0.0):
-        jac, f = _state_jacobian(lambda rr, vv: ob.circular_orbit_residuals(rr, vv, MU, radius, inclination))
+        jac, f = _state_jacobian(lambda rr, vv, i=inclination: ob.circular_orbit_residuals(rr, vv, MU, radius, i))
         x = np.concatenate([r, v])
         np.testing.assert_allclose(np.asarray(f(x)).ravel(), 0, atol=1e-14)
         assert np.all(np.isfinite(np.asarray(jac(x))))

@@ -87,7 +87,7 @@ def _cached_aero(monkeypatch):
     cached, so every invalid aero description still reaches the real ``make_aero``."""
     real = problem_module.make_aero
 
-    @functools.lru_cache(maxsize=None)
+    @functools.cache
     def cached(kind, items):
         return real(kind, **dict(items))
 

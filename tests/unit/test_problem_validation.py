@@ -29,7 +29,7 @@ PROBLEMS = REPO / "problems"
 
 # -- helpers ----------------------------------------------------------------------------------
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def _parsed(stem: str) -> dict:
     with (PROBLEMS / f"{stem}.toml").open("rb") as handle:
         return tomllib.load(handle)
@@ -269,7 +269,8 @@ def test_name_defaults_to_the_file_stem_or_mission():
 
 def test_unreadable_file_missing(tmp_path):
     path = tmp_path / "nope.toml"
-    with pytest.raises(ProblemError, match=r"^cannot read mission file .*nope\.toml: No such file or directory$") as info:
+    with pytest.raises(ProblemError,
+                       match=r"^cannot read mission file .*nope\.toml: No such file or directory$") as info:
         MissionProblem.from_toml(path)
     assert info.value.path == ""
 
@@ -386,16 +387,19 @@ def test_exponential_atmosphere_keys_with_another_atmosphere():
 # -- launch site ------------------------------------------------------------------------------------
 
 def test_launch_site_bounds():
-    rejects(put(mission(), "launch_site.latitude_deg", 95.0), "launch_site.latitude_deg", "must be at most 90 deg, got 95")
+    rejects(put(mission(), "launch_site.latitude_deg", 95.0), "launch_site.latitude_deg",
+            "must be at most 90 deg, got 95")
     rejects(put(mission(), "launch_site.latitude_deg", -90.5), "launch_site.latitude_deg",
             "must be at least -90 deg, got -90.5")
     rejects(put(mission(), "launch_site.longitude_deg", -181.0), "launch_site.longitude_deg",
             "must be at least -180 deg, got -181")
     rejects(put(mission(), "launch_site.longitude_deg", 361.0), "launch_site.longitude_deg",
             "must be at most 360 deg, got 361")
-    rejects(put(mission(), "launch_site.altitude_m", -600.0), "launch_site.altitude_m", "must be at least -500 m, got -600")
+    rejects(put(mission(), "launch_site.altitude_m", -600.0), "launch_site.altitude_m",
+            "must be at least -500 m, got -600")
     rejects(put(mission(), "launch_site.altitude_km", 11.0), "launch_site.altitude_km", "must be at most 10 km, got 11")
-    rejects(put(mission(), "launch_site.azimuth_deg", 400.0), "launch_site.azimuth_deg", "must be at most 360 deg, got 400")
+    rejects(put(mission(), "launch_site.azimuth_deg", 400.0), "launch_site.azimuth_deg",
+            "must be at most 360 deg, got 400")
     rejects(put(mission(), "launch_site.vertical_rise_time_s", -1.0), "launch_site.vertical_rise_time_s",
             "must be at least 0 s, got -1")
     rejects(put(mission(), "launch_site.vertical_rise_time_s", 121.0), "launch_site.vertical_rise_time_s",
@@ -617,7 +621,8 @@ def test_jettisonable_rules():
     base = "vehicle.jettisonables"
     rejects(put(mission(), base, [{"mass_kg": 10.0}]), base + "[0].name", "is required")
     rejects(put(mission(), base, [{"name": "fairing"}]), base + "[0].mass_kg", "is required (write mass_kg or mass_t)")
-    rejects(put(mission(), base, [{"name": "fairing", "mass_kg": 0.0}]), base + "[0].mass_kg", "must be positive, got 0")
+    rejects(put(mission(), base, [{"name": "fairing", "mass_kg": 0.0}]), base + "[0].mass_kg",
+            "must be positive, got 0")
     rejects(put(mission(), base, {"name": "fairing"}), base, "must be an array of tables, got a table")
 
 
@@ -641,7 +646,8 @@ AERO = "vehicle.aerodynamics"
 
 
 def test_unknown_aero_model():
-    rejects(put(mission(), AERO + ".model", "cfd"), AERO + ".model", '"cfd" is not one of "table", "constant-drag", "none"')
+    rejects(put(mission(), AERO + ".model", "cfd"), AERO + ".model",
+            '"cfd" is not one of "table", "constant-drag", "none"')
     rejects(drop(mission(), AERO + ".model"), AERO + ".model", "is required")
 
 
@@ -678,7 +684,8 @@ def test_aero_table_that_cannot_be_read(tmp_path):
     path = tmp_path / "mission.toml"
     text = (PROBLEMS / "thesis_300km.toml").read_text()
     path.write_text(text.replace('table = "generic_slender_launcher"', 'table = "missing.csv"'))
-    with pytest.raises(ProblemError, match=r"^vehicle\.aerodynamics: aerodynamic table .*missing\.csv: cannot be read") as info:
+    with pytest.raises(ProblemError,
+                       match=r"^vehicle\.aerodynamics: aerodynamic table .*missing\.csv: cannot be read") as info:
         MissionProblem.from_toml(path)
     assert str(tmp_path) in str(info.value)
 
@@ -788,7 +795,8 @@ def test_phase_duration_rules():
             "give either duration_s or min/max_duration_s, not both")
     rejects(drop(mission(), "phases[3].max_duration_s"), "phases[3].max_duration_s",
             "is required (write max_duration_s or max_duration_min)")
-    rejects(put(mission(), "phases[3].min_duration_s", -1.0), "phases[3].min_duration_s", "must be at least 0 s, got -1")
+    rejects(put(mission(), "phases[3].min_duration_s", -1.0), "phases[3].min_duration_s",
+            "must be at least 0 s, got -1")
     rejects(put(mission(), "phases[3].max_duration_s", 0.0), "phases[3].max_duration_s", "must be positive, got 0")
 
 
@@ -841,7 +849,8 @@ def test_phase_unknown_key_and_throttle_flag():
 # -- target -----------------------------------------------------------------------------------------
 
 def test_target_kind_choice():
-    rejects(put(mission(), "target.kind", "escape"), "target.kind", '"escape" is not one of "circular", "apsides", "elements"')
+    rejects(put(mission(), "target.kind", "escape"), "target.kind",
+            '"escape" is not one of "circular", "apsides", "elements"')
 
 
 def test_circular_altitude_below_80_km():
@@ -880,11 +889,13 @@ def test_elements_missing_inclination_or_raan_or_argument_of_perigee():
 @pytest.mark.parametrize("e", [0.995, 1.0, 1.5])
 def test_elements_eccentricity_at_or_above_0_99(e):
     # code bound: e <= 0.99 (a parabola or hyperbola is no orbit to insert into)
-    rejects(put(mission("delta_iii"), "target.eccentricity", e), "target.eccentricity", f"must be at most 0.99, got {e:g}")
+    rejects(put(mission("delta_iii"), "target.eccentricity", e), "target.eccentricity",
+            f"must be at most 0.99, got {e:g}")
 
 
 def test_elements_eccentricity_negative():
-    rejects(put(mission("delta_iii"), "target.eccentricity", -0.1), "target.eccentricity", "must be at least 0, got -0.1")
+    rejects(put(mission("delta_iii"), "target.eccentricity", -0.1), "target.eccentricity",
+            "must be at least 0, got -0.1")
 
 
 def test_elements_perigee_below_80_km():
@@ -897,7 +908,8 @@ def test_elements_perigee_below_80_km():
 
 
 def test_elements_semi_major_axis_bounds():
-    rejects(put(mission("delta_iii"), "target.semi_major_axis_m", 0.0), "target.semi_major_axis_m", "must be positive, got 0")
+    rejects(put(mission("delta_iii"), "target.semi_major_axis_m", 0.0), "target.semi_major_axis_m",
+            "must be positive, got 0")
     rejects(put(mission("delta_iii"), "target.semi_major_axis_m", 2e9), "target.semi_major_axis_m",
             "must be at most 1e+09 m, got 2e+09")
 
@@ -916,7 +928,8 @@ def test_argument_of_perigee_given_for_an_apsides_target():
 
 
 def test_angle_bounds_of_the_target():
-    rejects(put(mission(), "target.inclination_deg", 181.0), "target.inclination_deg", "must be at most 180 deg, got 181")
+    rejects(put(mission(), "target.inclination_deg", 181.0), "target.inclination_deg",
+            "must be at most 180 deg, got 181")
     rejects(put(mission(), "target.inclination_deg", -1.0), "target.inclination_deg", "must be at least 0 deg, got -1")
     rejects(put(mission("delta_iii"), "target.raan_deg", 361.0), "target.raan_deg", "must be at most 360 deg, got 361")
     rejects(put(mission(), "target.flight_path_angle_deg", 91.0), "target.flight_path_angle_deg",
@@ -964,7 +977,8 @@ def test_path_limits_must_be_positive(key):
 
 
 def test_path_limit_bounds():
-    rejects(put(mission(), "path_limits.max_alpha_deg", 95.0), "path_limits.max_alpha_deg", "must be at most 90 deg, got 95")
+    rejects(put(mission(), "path_limits.max_alpha_deg", 95.0), "path_limits.max_alpha_deg",
+            "must be at most 90 deg, got 95")
     rejects(put(mission(), "path_limits.min_altitude_km", -2.0), "path_limits.min_altitude_km",
             "must be at least -1 km, got -2")
     assert loads(drop(mission(), "path_limits")).path.max_dynamic_pressure is None
@@ -979,7 +993,8 @@ def test_intervals_per_phase_below_2():
     rejects(put(mission(), "solver.intervals_per_phase", 1), "solver.intervals_per_phase", "must be at least 2, got 1")
     rejects(put(mission(), "solver.intervals_per_phase", 20.0), "solver.intervals_per_phase",
             "must be an integer, got a number")
-    rejects(put(mission(), "solver.intervals_per_phase", 2001), "solver.intervals_per_phase", "must be at most 2000, got 2001")
+    rejects(put(mission(), "solver.intervals_per_phase", 2001), "solver.intervals_per_phase",
+            "must be at most 2000, got 2001")
 
 
 def test_other_solver_settings():
@@ -991,7 +1006,9 @@ def test_other_solver_settings():
     rejects(put(mission(), "solver.tolerance", 0.0), "solver.tolerance", "must be positive, got 0")
     rejects(put(mission(), "solver.max_iterations", 0), "solver.max_iterations", "must be at least 1, got 0")
     rejects(put(mission(), "solver.mesh_tolerance_m", -1.0), "solver.mesh_tolerance_m", "must be positive, got -1")
-    rejects(put(mission(), "solver.max_mesh_refinements", -1), "solver.max_mesh_refinements", "must be at least 0, got -1")
-    rejects(put(mission(), "solver.max_mesh_refinements", 21), "solver.max_mesh_refinements", "must be at most 20, got 21")
+    rejects(put(mission(), "solver.max_mesh_refinements", -1), "solver.max_mesh_refinements",
+            "must be at least 0, got -1")
+    rejects(put(mission(), "solver.max_mesh_refinements", 21), "solver.max_mesh_refinements",
+            "must be at most 20, got 21")
     settings = loads(drop(mission(), "solver")).solver
     assert (settings.transcription, settings.intervals_per_phase) == ("hermite-simpson", 20)

@@ -29,6 +29,9 @@ from ascentopt.models.earth import Earth
 RTOL = 1e-12
 #: an asymmetric body with products of inertia (kg m^2), positive definite
 ASYMMETRIC_INERTIA = inertia_tensor(2.0, 3.5, 4.2, ixy=0.3, ixz=-0.2, iyz=0.15)
+#: no force, no moment (read-only: it is a shared default)
+NO_LOAD = np.zeros(3)
+NO_LOAD.setflags(write=False)
 
 
 def state(position=(7.0e6, 0.0, 0.0), velocity=(0.0, 7.5e3, 0.0), quaternion=(1.0, 0.0, 0.0, 0.0),
@@ -37,7 +40,7 @@ def state(position=(7.0e6, 0.0, 0.0), velocity=(0.0, 7.5e3, 0.0), quaternion=(1.
     return np.concatenate([position, velocity, q / np.linalg.norm(q), rates])
 
 
-def fly(body, x0, duration, force=np.zeros(3), moment=np.zeros(3), inertia=ASYMMETRIC_INERTIA,
+def fly(body, x0, duration, force=NO_LOAD, moment=NO_LOAD, inertia=ASYMMETRIC_INERTIA,
         inertia_of_time=None, times=None):
     def rhs(t, x):
         if inertia_of_time is None:

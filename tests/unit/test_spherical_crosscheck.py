@@ -271,7 +271,7 @@ def test_printed_eq_2_9_coriolis_fails():
     omega = ROTATING_EARTH.rotation_rate
     for _ in range(50):
         case = random_case(rng, omega)
-        _, tau, R, V, gamma, psi = case["state"]
+        _, tau, _, V, gamma, psi = case["state"]
         _, _, coriolis_enu = earth_relative_acceleration_enu(case, ROTATING_EARTH)
         ct, st = math.cos(tau), math.sin(tau)
         cg, sg, cp, sp = math.cos(gamma), math.sin(gamma), math.cos(psi), math.sin(psi)

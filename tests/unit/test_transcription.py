@@ -6,12 +6,13 @@ they are exact for, for their order of convergence on x' = -x, and for the bookk
 (points, owners, slices, meshes, control interpolation, free-point ties).
 """
 
+import itertools
+
 import casadi as ca
 import numpy as np
 import pytest
 
-from ascentopt.transcription import (HermiteSimpson, LegendreGaussRadau, Mesh, Transcription,
-                                     make_transcription)
+from ascentopt.transcription import HermiteSimpson, LegendreGaussRadau, Mesh, Transcription, make_transcription
 from ascentopt.transcription.radau import _radau_tables
 
 RNG = np.random.default_rng(20240611)
@@ -546,7 +547,7 @@ def test_interval_point_slices_cover_each_interval_end_to_end(scheme):
         assert pts[0] == pytest.approx(mesh.boundaries[k], abs=1e-15)
         assert pts[-1] == pytest.approx(mesh.boundaries[k + 1], abs=1e-15)
         assert s.stop <= p.size
-    for a, b in zip(slices[:-1], slices[1:]):              # shared ends appear twice
+    for a, b in itertools.pairwise(slices):                # shared ends appear twice
         assert a.stop - 1 == b.start
 
 
@@ -638,7 +639,7 @@ def test_defect_multipliers_on_the_same_mesh_are_unchanged(scheme):
     count = len(ca.vertcat(*scheme.defects(ca.DM.zeros(n_x, len(scheme.points(UNEVEN))),
                                            None, ca.DM.zeros(n_x, len(scheme.points(UNEVEN))), UNEVEN, 1.0)).nz)
     values = RNG.normal(size=count)
-    tau, lam = scheme.costate_estimates(values, UNEVEN, n_x)
+    tau, _ = scheme.costate_estimates(values, UNEVEN, n_x)
     # smooth multipliers (a sampled costate) come back exactly when the mesh does not change
     smooth_lam = np.vstack([np.cos(tau), tau ** 2])
     smooth = _multipliers_of_costates(scheme, UNEVEN, smooth_lam, n_x, values)
@@ -670,7 +671,7 @@ def _multipliers_of_costates(scheme, mesh, lam, n_x, template):
     for j in range(out.size):
         unit = np.zeros_like(template)
         unit[j] = 1.0
-        tau, est = scheme.costate_estimates(unit, mesh, n_x)
+        _, est = scheme.costate_estimates(unit, mesh, n_x)
         nz = np.argwhere(np.abs(est) > 0)
         if nz.size:
             r, c = nz[0]
