@@ -325,5 +325,6 @@ def test_functions_accept_symbols():
                                qt.quaternion_from_euler(a[0], a[1], a[2])])
     c, q = f([0.1, 0.2, 0.3])
     np.testing.assert_allclose(np.asarray(c).reshape(3, 3, order="F"), arr(fr.body_from_launch_matrix(0.1, 0.2, 0.3)))
+    np.testing.assert_allclose(vec(q), vec(qt.quaternion_from_euler(0.1, 0.2, 0.3)), atol=1e-15)
     mx = ca.MX.sym("m", 3)
     assert isinstance(fr.enu_basis_from_position(mx), ca.MX)
