@@ -13,8 +13,8 @@ import pytest
 
 from ascentopt.cli import main as run_ascentopt
 from ascentopt.errors import ProblemError
-from ascentopt.montecarlo import draw_inputs, perturbation_from_inputs, run_montecarlo
 from ascentopt.mission.problem import Dispersion, Dispersions, MissionProblem
+from ascentopt.montecarlo import draw_inputs, perturbation_from_inputs, run_montecarlo
 from ascentopt.simulate.autopilot import AttitudeHistory
 from tests.conftest import PROBLEMS, load, solved
 

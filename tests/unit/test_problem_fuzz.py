@@ -27,7 +27,6 @@ import pytest
 
 import ascentopt.mission.problem as problem_module
 from ascentopt.errors import ProblemError
-from ascentopt.models.earth import EARTH_MODELS
 from ascentopt.mission.problem import (
     AERO_MODELS,
     ATMOSPHERES,
@@ -37,6 +36,7 @@ from ascentopt.mission.problem import (
     MissionProblem,
 )
 from ascentopt.mission.summary import summarize
+from ascentopt.models.earth import EARTH_MODELS
 
 REPO = Path(__file__).resolve().parents[2]
 MISSIONS = sorted((REPO / "problems").glob("*.toml"))

@@ -20,8 +20,8 @@ import pytest
 
 from ascentopt.constants import G0, WGS84_MU
 from ascentopt.errors import ProblemError
-from ascentopt.models.aero import NoAero
 from ascentopt.mission.problem import MissionProblem
+from ascentopt.models.aero import NoAero
 
 REPO = Path(__file__).resolve().parents[2]
 PROBLEMS = REPO / "problems"

@@ -15,6 +15,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from ascentopt.mission.problem import MissionProblem
 from ascentopt.models.propulsion import Engine
 from ascentopt.models.vehicle import (
     Jettisonable,
@@ -23,7 +24,6 @@ from ascentopt.models.vehicle import (
     ideal_delta_v,
     mass_properties,
 )
-from ascentopt.mission.problem import MissionProblem
 
 REPO = Path(__file__).resolve().parents[2]
 ENGINE = Engine(vacuum_thrust=1.0e5, vacuum_isp=300.0)
