@@ -1,6 +1,11 @@
 """Results in scipy's vocabulary (``success``, ``status``, ``message``, ``objective``, ``iterations``)
 plus the mission numbers: per-phase time series with names and units, insertion elements,
-constraint margins and multipliers. JSON and CSV writers live here; plotting is in ``plotting``.
+constraint margins and multipliers, and the optimum as the NLP holds it (phase solutions, duals)
+for warm starts. JSON (both ways) and CSV writers live here; plotting is in ``plotting``.
+
+JSON has no NaN or infinity: :func:`jsonable` writes a non-finite float as ``null``, and reading a
+result back turns a ``null`` where a number belongs into NaN. That is the one rule for every file
+ascentopt writes.
 """
 
 from __future__ import annotations
@@ -8,10 +13,15 @@ from __future__ import annotations
 import csv
 import json
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields
 from pathlib import Path
 
 import numpy as np
+
+from .transcription.base import Mesh
+
+#: ``format`` of the record :meth:`AscentResult.to_record` writes and ``from_record`` reads
+RECORD_FORMAT = "ascentopt result 1"
 
 #: time-series names and units, in the order written to CSV
 SERIES_UNITS = {
@@ -39,8 +49,10 @@ SERIES_UNITS = {
 }
 
 
-@dataclass
+@dataclass(frozen=True, eq=False)
 class PhaseResult:
+    """One phase's time series (names and units of :data:`SERIES_UNITS`)."""
+
     name: str
     start_time: float
     end_time: float
@@ -50,8 +62,10 @@ class PhaseResult:
         return {"name": self.name, "start_time_s": self.start_time, "end_time_s": self.end_time}
 
 
-@dataclass
+@dataclass(frozen=True)
 class Insertion:
+    """Where and in what orbit the ascent ends (SI, angles in rad)."""
+
     time: float
     altitude: float
     speed: float                  # inertial
@@ -99,10 +113,73 @@ def make_insertion(earth, time: float, state: np.ndarray) -> Insertion:
         mass=float(state[6]))
 
 
-@dataclass
+@dataclass(frozen=True, eq=False)
+class PhaseSolution:
+    """One phase of an NLP optimum in SI at its collocation points, with what interpolates it
+    between them: the mesh, the points' normalised times ``tau`` and the state slopes the NLP's
+    model gives there (Hermite-Simpson's state polynomials are built from them)."""
+
+    name: str
+    mesh: Mesh
+    tau: np.ndarray          # normalised time of the points, in [0, 1]
+    start_time: float        # s
+    duration: float          # s
+    states: np.ndarray       # N_STATES x n
+    controls: np.ndarray     # N_CONTROLS x n
+    slopes: np.ndarray       # d(state)/dt at the points, SI per second, N_STATES x n
+    mass_drop_after: float   # kg, jettisoned at the end of the phase
+
+    @property
+    def times(self) -> np.ndarray:
+        return self.start_time + self.tau * self.duration
+
+
+@dataclass(frozen=True, eq=False)
+class SolutionDuals:
+    """Ipopt's multipliers of a solved NLP and the layout they index: the variable blocks of x
+    (name, first, end), the constraint blocks of g (label, rows) in order, and per phase its mesh
+    and points. :func:`ascentopt.optimal.multipliers.transfer_multipliers` moves them onto another
+    NLP of the same blocks (a refined mesh, a neighbouring problem); no live NLP is needed."""
+
+    lam_x: np.ndarray
+    lam_g: np.ndarray
+    variables: tuple[tuple[str, int, int], ...]
+    constraints: tuple[tuple[str, int], ...]
+    meshes: tuple[Mesh, ...]
+    points: tuple[np.ndarray, ...]       # tau of every phase
+
+    @property
+    def offsets(self) -> dict[str, tuple[int, int]]:
+        """Variable block name -> (first, end) in x."""
+        return {name: (a, b) for name, a, b in self.variables}
+
+    @property
+    def constraint_labels(self) -> list[str]:
+        return [label for label, _ in self.constraints]
+
+
+@dataclass(frozen=True)
+class ParameterSensitivity:
+    """d(objective)/d(scale factor) of one design quantity (``solve(..., sensitivities=True)``):
+    the objective in mission units (kg, or s for min-time) per unit of a scale factor on the
+    ``kind`` ("dry_mass" | "isp" | "thrust") of ``element``, whose nominal value is ``nominal``
+    (SI: kg, s, N)."""
+
+    label: str
+    kind: str
+    element: str
+    nominal: float
+    derivative: float
+
+
+@dataclass(frozen=True, eq=False)
 class AscentResult:
     """Outcome of :func:`ascentopt.solve`. ``success`` is False when Ipopt did not converge or the
-    re-integrated trajectory misses the accuracy tolerance; ``message`` then says why in mission terms."""
+    re-integrated trajectory misses the accuracy tolerance; ``message`` then says why in mission terms.
+
+    Frozen: a study that needs another value builds a new result (:func:`dataclasses.replace`).
+    Two results are equal when their records (:meth:`to_record`) are.
+    """
 
     success: bool
     status: str
@@ -126,8 +203,33 @@ class AscentResult:
     #: launch azimuth (rad) the ascent flew when the mission left it free without yaw steering
     #: (:mod:`ascentopt.optimal.azimuth`); None otherwise
     launch_azimuth: float | None = None
-    #: raw NLP solution and what is needed to re-use it as a warm start (not serialised)
-    raw: dict = field(default_factory=dict, repr=False)
+    #: Radau degree of the transcription (None for Hermite-Simpson): with ``transcription`` what
+    #: interpolates ``phase_solutions`` (:meth:`make_transcription`)
+    transcription_degree: int | None = None
+    #: the optimum as the NLP holds it, per phase: what warm starts and re-solves start from
+    phase_solutions: tuple[PhaseSolution, ...] = ()
+    #: Ipopt's multipliers of that NLP and the layout they index (a warm start's duals)
+    duals: SolutionDuals | None = None
+    #: ``solve(..., sensitivities=True)``: per parameter label, the objective's derivative with
+    #: respect to a design scale factor; empty otherwise
+    sensitivities: dict[str, ParameterSensitivity] = field(default_factory=dict)
+
+    @property
+    def meshes(self) -> list[Mesh]:
+        """The final mesh of every phase (``solve(..., meshes=...)`` re-solves on them)."""
+        return [p.mesh for p in self.phase_solutions]
+
+    def make_transcription(self):
+        """The transcription that produced ``phase_solutions``; its polynomials interpolate them."""
+        from .transcription import make_transcription
+        return make_transcription(self.transcription, self.transcription_degree or 3)
+
+    def __eq__(self, other: object) -> bool:
+        if not isinstance(other, AscentResult):
+            return NotImplemented
+        return self.to_record() == other.to_record()
+
+    __hash__ = None     # type: ignore[assignment]
 
     # -- export -------------------------------------------------------------------------------
     def to_dict(self) -> dict:
@@ -158,15 +260,69 @@ class AscentResult:
             "margins": self.margins,
             "accuracy": self.accuracy,
             "mesh_history": self.mesh_history,
-            "multipliers": {k: _jsonable(v) for k, v in self.multipliers.items()},
+            "multipliers": jsonable(self.multipliers),
         }
 
+    def to_json(self) -> str:
+        """The text of result.json: the report keys of :meth:`to_dict` (display units, what the CLI
+        and a reader look at) and ``record``, every field in SI (what :meth:`from_json` reads), the
+        record on one line after the indented report."""
+        report = json.dumps(jsonable(self.to_dict()), indent=2, allow_nan=False)
+        record = json.dumps(self.to_record(), separators=(",", ":"), allow_nan=False)
+        return f'{report[:-2]},\n  "record": {record}\n}}\n'
+
+    @classmethod
+    def from_json(cls, source: str | Path) -> AscentResult:
+        """The result written by :meth:`write` / :meth:`to_json`: ``source`` is that JSON text or
+        the path of a result.json. Raises ValueError for JSON that holds no result record."""
+        if isinstance(source, Path) or not source.lstrip().startswith("{"):
+            source = Path(source).read_text()
+        data = json.loads(source)
+        record = data.get("record", data) if isinstance(data, dict) else None
+        if not isinstance(record, dict) or record.get("format") != RECORD_FORMAT:
+            raise ValueError(f"not an ascentopt result: no record of format {RECORD_FORMAT!r}")
+        return cls.from_record(record)
+
+    def to_record(self) -> dict:
+        """Every field, in SI, as JSON types (non-finite numbers as None, see :func:`jsonable`).
+        A failed solve's record holds its last iterate, as the result does."""
+        return jsonable({"format": RECORD_FORMAT,
+                         **{f.name: _plain(getattr(self, f.name)) for f in fields(self)}})
+
+    @classmethod
+    def from_record(cls, record: dict) -> AscentResult:
+        """The result of :meth:`to_record`'s output; a None where a number belongs is NaN."""
+        r = record
+        return cls(
+            success=bool(r["success"]), status=r["status"], message=r["message"],
+            objective=_number(r["objective"]), iterations=int(r["iterations"]),
+            solve_seconds=_number(r["solve_seconds"]), build_seconds=_number(r["build_seconds"]),
+            problem_name=r["problem_name"], objective_kind=r["objective_kind"],
+            transcription=r["transcription"], final_mass=_number(r["final_mass"]),
+            payload_mass=_number(r["payload_mass"]),
+            phases=[PhaseResult(p["name"], _number(p["start_time"]), _number(p["end_time"]),
+                                {name: _array(v) for name, v in p["series"].items()})
+                    for p in r["phases"]],
+            insertion=None if r["insertion"] is None else Insertion(
+                **{name: _number(v) for name, v in r["insertion"].items()}),
+            margins={k: _number(v) for k, v in r["margins"].items()},
+            accuracy={k: _number(v) for k, v in r["accuracy"].items()},
+            mesh_history=[dict(entry) for entry in r["mesh_history"]],
+            multipliers=_arrays(r["multipliers"]), nodes=int(r["nodes"]),
+            launch_azimuth=None if r["launch_azimuth"] is None else _number(r["launch_azimuth"]),
+            transcription_degree=None if r["transcription_degree"] is None else int(r["transcription_degree"]),
+            phase_solutions=tuple(_phase_solution(p) for p in r["phase_solutions"]),
+            duals=None if r["duals"] is None else _duals(r["duals"]),
+            sensitivities={label: ParameterSensitivity(s["label"], s["kind"], s["element"],
+                                                       _number(s["nominal"]), _number(s["derivative"]))
+                           for label, s in r["sensitivities"].items()})
+
     def write(self, directory: str | Path) -> list[Path]:
-        """Write result.json and trajectory.csv into ``directory``; return the paths."""
+        """Write result.json (:meth:`to_json`) and trajectory.csv into ``directory``; return the paths."""
         out = Path(directory)
         out.mkdir(parents=True, exist_ok=True)
         json_path = out / "result.json"
-        json_path.write_text(json.dumps(self.to_dict(), indent=2))
+        json_path.write_text(self.to_json())
         if not self.success:          # no time series of a trajectory that was not found
             return [json_path]
         csv_path = out / "trajectory.csv"
@@ -196,9 +352,11 @@ class AscentResult:
         lines.append(f"  Ipopt iterations {self.iterations}, build {self.build_seconds:.3f} s, "
                      f"solve {self.solve_seconds:.3f} s, {self.nodes} nodes ({self.transcription})")
         if self.accuracy:
-            lines.append(f"  re-integration: max position error {self.accuracy.get('max_position_error_m', float('nan')):.3g} m, "
-                         f"insertion error {self.accuracy.get('insertion_position_error_m', float('nan')):.3g} m / "
-                         f"{self.accuracy.get('insertion_velocity_error_m_s', float('nan')):.3g} m/s")
+            error = {k: self.accuracy.get(k, math.nan) for k in ("max_position_error_m", "insertion_position_error_m",
+                                                                 "insertion_velocity_error_m_s")}
+            lines.append(f"  re-integration: max position error {error['max_position_error_m']:.3g} m, "
+                         f"insertion error {error['insertion_position_error_m']:.3g} m / "
+                         f"{error['insertion_velocity_error_m_s']:.3g} m/s")
         if self.phases and self.success:
             lines.append(f"  {'phase':<28}{'start s':>10}{'end s':>10}")
             for p in self.phases:
@@ -220,13 +378,64 @@ def write_series_csv(path: Path, phases: list[PhaseResult]) -> None:
                 writer.writerow([phase.name] + [f"{phase.series[n][i]:.10g}" for n in names])
 
 
-def _jsonable(value):
-    if isinstance(value, np.ndarray):
-        return value.tolist()
-    if isinstance(value, (np.floating, np.integer)):
-        return value.item()
+def jsonable(value):
+    """``value`` in JSON types: numpy arrays and tuples as lists, numpy scalars as Python numbers,
+    dict keys as strings, and a non-finite float (NaN, +-inf) as None -- JSON has no such numbers,
+    and ``null`` is what every JSON reader parses. The one sanitiser of every file ascentopt writes."""
     if isinstance(value, dict):
-        return {k: _jsonable(v) for k, v in value.items()}
+        return {str(k): jsonable(v) for k, v in value.items()}
     if isinstance(value, (list, tuple)):
-        return [_jsonable(v) for v in value]
+        return [jsonable(v) for v in value]
+    if isinstance(value, np.ndarray):
+        return jsonable(value.tolist())
+    if isinstance(value, (bool, np.bool_)):
+        return bool(value)
+    if isinstance(value, (float, np.floating)):
+        v = float(value)
+        return v if math.isfinite(v) else None
+    if isinstance(value, np.integer):
+        return int(value)
     return value
+
+
+def _plain(value):
+    """Dataclasses (and what they hold) as dicts of their fields, for :func:`jsonable`."""
+    if hasattr(value, "__dataclass_fields__"):
+        return {f.name: _plain(getattr(value, f.name)) for f in fields(value)}
+    if isinstance(value, dict):
+        return {k: _plain(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_plain(v) for v in value]
+    return value
+
+
+def _number(value) -> float:
+    return math.nan if value is None else float(value)
+
+
+def _array(value) -> np.ndarray:
+    return np.asarray(value, dtype=float)          # None entries -> NaN
+
+
+def _arrays(value):
+    """Nested dicts of number lists (multipliers, costate estimates) back to arrays."""
+    if isinstance(value, dict):
+        return {k: _arrays(v) for k, v in value.items()}
+    return _array(value)
+
+
+def _mesh(value: dict) -> Mesh:
+    return Mesh(tuple(float(b) for b in value["boundaries"]))
+
+
+def _phase_solution(p: dict) -> PhaseSolution:
+    return PhaseSolution(p["name"], _mesh(p["mesh"]), _array(p["tau"]), _number(p["start_time"]),
+                         _number(p["duration"]), _array(p["states"]), _array(p["controls"]),
+                         _array(p["slopes"]), _number(p["mass_drop_after"]))
+
+
+def _duals(d: dict) -> SolutionDuals:
+    return SolutionDuals(_array(d["lam_x"]), _array(d["lam_g"]),
+                         tuple((str(name), int(a), int(b)) for name, a, b in d["variables"]),
+                         tuple((str(label), int(n)) for label, n in d["constraints"]),
+                         tuple(_mesh(m) for m in d["meshes"]), tuple(_array(t) for t in d["points"]))

@@ -13,7 +13,7 @@ from typing import TYPE_CHECKING, Callable, Sequence
 import numpy as np
 
 if TYPE_CHECKING:
-    from .optimal.reintegrate import PhaseSolution
+    from .results import PhaseSolution, SolutionDuals
     from .transcription.base import Transcription
 
 
@@ -56,24 +56,9 @@ class TrajectoryGuess:
     #: small barrier parameter); False for interpolated or simulated trajectories, which go
     #: through the coarse warm-up first
     converged: bool = False
-    #: the multipliers of that solution, to start Ipopt's duals from (an object with ``nlp`` and
-    #: ``solution`` = {"lam_x", "lam_g"}, see :func:`solution_duals`); None: Ipopt's own
-    duals: object = field(default=None, repr=False, compare=False)
-
-
-@dataclass
-class SolutionDuals:
-    """The NLP a solution solved and its multipliers (moved to another mesh or problem of the same
-    blocks by :func:`ascentopt.optimal.multipliers.transfer_multipliers`)."""
-
-    nlp: object
-    solution: dict
-
-
-def solution_duals(result) -> SolutionDuals:
-    """The multipliers of an :class:`AscentResult`, as a guess's ``duals``."""
-    raw = result.raw
-    return SolutionDuals(raw["nlp"], {"lam_x": raw["lam_x"], "lam_g": raw["lam_g"]})
+    #: the multipliers of that solution, to start Ipopt's duals from (a result's ``duals``);
+    #: None: Ipopt's own
+    duals: SolutionDuals | None = field(default=None, repr=False, compare=False)
 
 
 def trajectory_guess(phases: Sequence[PhaseSolution], payload: float,
@@ -89,7 +74,7 @@ def _interpolant(phase: PhaseSolution, transcription: Transcription):
     """times -> (states, controls) of ``phase`` by the transcription's own polynomials."""
     if phase.duration <= 0:
         return None
-    slopes = phase.slopes()
+    slopes = phase.slopes
 
     def sample(times):
         tau = (np.asarray(times, float) - phase.start_time) / phase.duration

@@ -26,7 +26,6 @@ import numpy as np
 
 import ascentopt
 from ascentopt.optimal import refinement
-from ascentopt.optimal import solve as solve_module
 from ascentopt.optimal.solve import solve
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -90,13 +89,12 @@ def derivative_comparison() -> None:
     for name in ("delta_iii", "thesis_300km"):
         rows = {}
         for label, structured, compile_flag in variants:
-            solve_module.STRUCTURED_DERIVATIVES = structured
             previous = os.environ.get("ASCENTOPT_COMPILE")
             os.environ["ASCENTOPT_COMPILE"] = compile_flag
             try:
-                problem, r, _, total, _ = timed_solve(ROOT / "problems" / f"{name}.toml")
+                problem, r, _, total, _ = timed_solve(ROOT / "problems" / f"{name}.toml",
+                                                      structured_derivatives=structured)
             finally:
-                solve_module.STRUCTURED_DERIVATIVES = True
                 if previous is None:
                     os.environ.pop("ASCENTOPT_COMPILE")
                 else:

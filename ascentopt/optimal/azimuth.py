@@ -22,13 +22,8 @@ import numpy as np
 
 from ..mission.launch import launch_geometry, launched_at
 from ..orbit import launch_azimuth, launch_azimuth_rotating
-from ..trajectory import (
-    PhaseTrajectory,
-    TrajectoryGuess,
-    solution_duals,
-    trajectory_guess,
-)
-from .ipopt import CONVERGED_STATUSES
+from ..trajectory import PhaseTrajectory, TrajectoryGuess, trajectory_guess
+from .ipopt import is_converged
 
 #: inclination error (rad) at which the azimuth iteration stops (5.7e-8 deg)
 INCLINATION_TOLERANCE = 1e-9
@@ -57,13 +52,13 @@ def turned_guess(result, old_frame, new_frame) -> TrajectoryGuess:
     in the launch frame stay."""
     rotation = np.asarray(new_frame, float) @ np.asarray(old_frame, float).T
     phases = []
-    for phase in trajectory_guess(result.raw["phases"], result.payload_mass).phases:
+    for phase in trajectory_guess(result.phase_solutions, result.payload_mass).phases:
         states = phase.states.copy()
         states[0:3] = rotation @ states[0:3]
         states[3:6] = rotation @ states[3:6]
         phases.append(PhaseTrajectory(phase.time.copy(), states, phase.controls.copy()))
     # same meshes, same blocks: the previous azimuth's multipliers carry over as they are
-    return TrajectoryGuess(phases, result.payload_mass, converged=True, duals=solution_duals(result))
+    return TrajectoryGuess(phases, result.payload_mass, converged=True, duals=result.duals)
 
 
 def _inclination_slope(inclination: float, azimuth: float, latitude: float) -> float:
@@ -99,8 +94,7 @@ def solve_planar_for_inclination(problem, solve, guess=None, **options):
             # near the lowest reachable inclination the inclination hardly moves with the azimuth
             # and a secant step can land where the ascent does not solve: halve it
             tried = azimuth + step
-            following = _step(problem, result, azimuth, tried, solve, launch_geometry, fixed_mesh,
-                              CONVERGED_STATUSES)
+            following = _step(problem, result, azimuth, tried, solve, launch_geometry, fixed_mesh)
             steps.append(following)
             if following.success:
                 break
@@ -121,16 +115,15 @@ def solve_planar_for_inclination(problem, solve, guess=None, **options):
                    f"{math.degrees(result.insertion.inclination):.6f} deg, target {math.degrees(wanted):.6f} deg")
 
 
-def _step(problem, result, old_azimuth, new_azimuth, solve, launch_geometry, options, converged_statuses):
+def _step(problem, result, old_azimuth, new_azimuth, solve, launch_geometry, options):
     old_frame, _ = launch_geometry(planar_problem(problem, old_azimuth))
     new_frame, _ = launch_geometry(planar_problem(problem, new_azimuth))
     guess = turned_guess(result, old_frame, new_frame)
-    meshes = [phase.mesh for phase in result.raw["phases"]]
-    following = solve(planar_problem(problem, new_azimuth), guess=guess, meshes=meshes, **options)
-    if following.status in converged_statuses and not following.success:
+    following = solve(planar_problem(problem, new_azimuth), guess=guess, meshes=result.meshes, **options)
+    if is_converged(following.status) and not following.success:
         # converged but no longer accurate on the old meshes: refine from there
         following = solve(planar_problem(problem, new_azimuth), guess=turned_guess(following, new_frame, new_frame),
-                          meshes=[phase.mesh for phase in following.raw["phases"]], **dict(options, refine=True))
+                          meshes=following.meshes, **dict(options, refine=True))
     return following
 
 

@@ -2,8 +2,9 @@
 
 A mesh-refinement round starts from the previous optimum interpolated onto the new mesh; given
 the multipliers too (Ipopt's ``warm_start_init_point``) and a barrier parameter near the one the
-previous solve ended with, it converges in a few iterations instead of re-deriving the duals
-(the iteration counts per round are in every result's ``mesh_history``).
+previous solve ended with, it converges in a few iterations instead of re-deriving the duals (the
+iteration counts per round are in every result's ``mesh_history``). The multipliers travel as a
+:class:`ascentopt.results.SolutionDuals`: the values and the layout of the NLP they index.
 
 The multipliers of a collocated problem are densities times local weights, so they are moved as
 densities:
@@ -20,20 +21,33 @@ from __future__ import annotations
 import numpy as np
 
 from ..dynamics.point_mass import N_STATES
+from ..results import SolutionDuals
 
 
-def transfer_multipliers(old, new, lam_x: np.ndarray, lam_g: np.ndarray):
-    """(lam_x, lam_g) of NLP ``old`` (an :class:`AscentNLP`) moved onto NLP ``new``: the same
-    problem on other meshes, or one with more constraint blocks (the warm-up's problem has no
-    angle-of-attack limits; the multipliers of blocks ``old`` lacks start at zero). None when the
-    variables differ."""
-    if list(old.offsets) != list(new.offsets) or len(old.phases) != len(new.phases):
+def duals_of(nlp, lam_x, lam_g) -> SolutionDuals:
+    """The multipliers ``lam_x``, ``lam_g`` of a solve of ``nlp`` (an :class:`AscentNLP`) with its
+    layout."""
+    return SolutionDuals(np.asarray(lam_x, float).ravel(), np.asarray(lam_g, float).ravel(),
+                         tuple((name, int(a), int(b)) for name, (a, b) in nlp.offsets.items()),
+                         tuple((label, int(n)) for label, n in nlp.constraints.labels),
+                         tuple(block.mesh for block in nlp.phases),
+                         tuple(np.asarray(block.tau, float) for block in nlp.phases))
+
+
+def transfer_multipliers(old: SolutionDuals, new):
+    """(lam_x, lam_g) of the multipliers ``old`` moved onto NLP ``new`` (an :class:`AscentNLP`):
+    the same problem on other meshes, or one with more constraint blocks (the warm-up's problem has
+    no angle-of-attack limits; the multipliers of blocks ``old`` lacks start at zero). None when
+    the variables differ."""
+    old_offsets = old.offsets
+    if list(old_offsets) != list(new.offsets) or len(old.meshes) != len(new.phases):
         return None
+    lam_x, lam_g = old.lam_x, old.lam_g
     scheme = new.transcription
     phase_of = {f"'{block.name}'": k for k, block in enumerate(new.phases)}
     old_blocks: dict[str, list[np.ndarray]] = {}
     start = 0
-    for label, n in old.constraints.labels:
+    for label, n in old.constraints:
         old_blocks.setdefault(label, []).append(np.asarray(lam_g[start:start + n], float))
         start += n
     seen: dict[str, int] = {}
@@ -51,30 +65,32 @@ def transfer_multipliers(old, new, lam_x: np.ndarray, lam_g: np.ndarray):
         k = next((k for name, k in phase_of.items() if name in label), None)
         if k is None:
             return None
-        a, b = old.phases[k], new.phases[k]
+        a, b = (old.meshes[k], old.points[k]), (new.phases[k].mesh, new.phases[k].tau)
         if label.startswith("equations of motion"):
-            moved_g.append(scheme.transfer_defect_multipliers(a.mesh, b.mesh, values, N_STATES))
+            moved_g.append(scheme.transfer_defect_multipliers(a[0], b[0], values, N_STATES))
         else:                      # one row per point, over the phase's last n points
             moved_g.append(_move_points(scheme, a, b, values, 1, values.size, n_new))
     moved_x = np.zeros(new.n_variables)
     for name, (a_new, b_new) in new.offsets.items():
-        a_old, b_old = old.offsets[name]
+        a_old, b_old = old_offsets[name]
         values = np.asarray(lam_x[a_old:b_old], float)
         if b_new - a_new == b_old - a_old:
             moved_x[a_new:b_new] = values
             continue
         k = int(name[name.index("[") + 1:name.index("]")])
-        a, b = old.phases[k], new.phases[k]
-        rows = values.size // len(a.tau)
-        moved_x[a_new:b_new] = _move_points(scheme, a, b, values, rows, len(a.tau), len(b.tau))
+        a, b = (old.meshes[k], old.points[k]), (new.phases[k].mesh, new.phases[k].tau)
+        rows = values.size // len(a[1])
+        moved_x[a_new:b_new] = _move_points(scheme, a, b, values, rows, len(a[1]), len(b[1]))
     return moved_x, np.concatenate(moved_g)
 
 
-def _move_points(scheme, old_block, new_block, values, rows: int, n_old: int, n_new: int) -> np.ndarray:
-    """Per-point multipliers (``rows`` per point, column-major, over the last n points)."""
-    tau_old, tau_new = old_block.tau[-n_old:], new_block.tau[-n_new:]
-    w_old = scheme.quadrature_weights(old_block.mesh)[-n_old:]
-    w_new = scheme.quadrature_weights(new_block.mesh)[-n_new:]
+def _move_points(scheme, old_grid, new_grid, values, rows: int, n_old: int, n_new: int) -> np.ndarray:
+    """Per-point multipliers (``rows`` per point, column-major, over the last n points) from the
+    (mesh, tau) ``old_grid`` to ``new_grid``."""
+    (old_mesh, old_tau), (new_mesh, new_tau) = old_grid, new_grid
+    tau_old, tau_new = old_tau[-n_old:], new_tau[-n_new:]
+    w_old = scheme.quadrature_weights(old_mesh)[-n_old:]
+    w_new = scheme.quadrature_weights(new_mesh)[-n_new:]
     table = values.reshape((n_old, rows)).T                        # rows x points
     weighted = w_old > 0
     out = np.empty((rows, n_new))

@@ -19,47 +19,40 @@ from __future__ import annotations
 
 import functools
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import casadi as ca
 import numpy as np
 
+if TYPE_CHECKING:
+    from ..results import PhaseSolution
+
 _TOLERANCE = 1e-12
 
 
-@dataclass
-class PhaseSolution:
-    """One phase of an NLP solution in SI, with the NLP's own model of it."""
+@dataclass(frozen=True, eq=False)
+class PhaseModel:
+    """The NLP's model of one phase: its point function (:mod:`ascentopt.optimal.point`, scaled
+    in and out), the phase's settings for it and the scales between it and SI."""
 
-    name: str
-    mesh: object
-    tau: np.ndarray
-    start_time: float
-    duration: float
-    states: np.ndarray       # N_STATES x n
-    controls: np.ndarray     # N_CONTROLS x n
-    point: ca.Function       # the NLP's point function (ascentopt.optimal.point): scaled in and out
-    settings: np.ndarray     # the phase's settings vector for it
+    point: ca.Function
+    settings: np.ndarray
     state_scale: np.ndarray  # SI state = scaled * state_scale
     control_scale: np.ndarray
     time_unit: float         # s per unit of the point function's time
-    mass_drop_after: float   # kg, jettisoned at the end of the phase
 
-    @property
-    def times(self) -> np.ndarray:
-        return self.start_time + self.tau * self.duration
+    def slopes(self, states: np.ndarray, controls: np.ndarray) -> np.ndarray:
+        """d(state)/dt (SI, per second) at SI ``states`` and ``controls``."""
+        return np.asarray(self._values(states, controls)[0]) * self.state_scale[:, None] / self.time_unit
 
-    def slopes(self) -> np.ndarray:
-        """d(state)/dt (SI, per second) at the points."""
-        return np.asarray(self._point_values()[0]) * self.state_scale[:, None] / self.time_unit
-
-    def outputs(self) -> dict[str, np.ndarray]:
+    def outputs(self, states: np.ndarray, controls: np.ndarray) -> dict[str, np.ndarray]:
         """The path outputs (altitude, air speed, ..., SI) at the points, by name."""
-        values = self._point_values()[1:]
+        values = self._values(states, controls)[1:]
         return {name: np.asarray(v).ravel() for name, v in zip(self.point.name_out()[1:], values)}
 
-    def _point_values(self) -> list:
-        return self.point.call([self.states / self.state_scale[:, None],
-                                self.controls / self.control_scale[:, None], self.settings])
+    def _values(self, states, controls) -> list:
+        return self.point.call([states / self.state_scale[:, None],
+                                controls / self.control_scale[:, None], self.settings])
 
 
 def boundary_points(tau: np.ndarray, mesh) -> list[int]:
@@ -104,15 +97,15 @@ def _phase_integrators(point: ca.Function, nodes: tuple, intervals: int) -> tupl
     return integrator.map(intervals), integrator.mapaccum(intervals)
 
 
-def _integrators(transcription, phase: PhaseSolution):
+def _integrators(transcription, phase: PhaseSolution, model: PhaseModel):
     nodes = tuple(float(c) for c in transcription.interval_control_nodes())
-    return _phase_integrators(phase.point, nodes, phase.mesh.intervals)
+    return _phase_integrators(model.point, nodes, phase.mesh.intervals)
 
 
-def _interval_parameters(phase: PhaseSolution, ends: list[int]) -> np.ndarray:
-    widths = np.diff(np.asarray(phase.mesh.boundaries)) * phase.duration / phase.time_unit
-    controls = phase.controls / phase.control_scale[:, None]
-    columns = [np.concatenate([[widths[k]], phase.settings, controls[:, ends[k]:ends[k + 1] + 1].ravel(order="F")])
+def _interval_parameters(phase: PhaseSolution, model: PhaseModel, ends: list[int]) -> np.ndarray:
+    widths = np.diff(np.asarray(phase.mesh.boundaries)) * phase.duration / model.time_unit
+    controls = phase.controls / model.control_scale[:, None]
+    columns = [np.concatenate([[widths[k]], model.settings, controls[:, ends[k]:ends[k + 1] + 1].ravel(order="F")])
                for k in range(len(ends) - 1)]
     return np.column_stack(columns)
 
@@ -126,36 +119,40 @@ class IntervalErrors:
     end_times: np.ndarray    # s, of the interval ends
 
 
-def local_errors(transcription, phases: list[PhaseSolution]) -> list[IntervalErrors]:
-    """Per phase, per mesh interval: position and velocity errors at the interval end."""
+def local_errors(transcription, phases: list[PhaseSolution],
+                 models: list[PhaseModel]) -> list[IntervalErrors]:
+    """Per phase (flown with its model), per mesh interval: position and velocity errors at the
+    interval end."""
     out = []
-    for phase in phases:
+    for phase, model in zip(phases, models):
         ends = boundary_points(phase.tau, phase.mesh)
         end_times = phase.times[ends[1:]]
         if phase.duration <= 0:
             zeros = np.zeros(phase.mesh.intervals)
             out.append(IntervalErrors(zeros, zeros, end_times))
             continue
-        integrator, _ = _integrators(transcription, phase)
-        scale = phase.state_scale[:, None]
+        integrator, _ = _integrators(transcription, phase, model)
+        scale = model.state_scale[:, None]
         start = phase.states[:, ends[:-1]] / scale
-        end = np.asarray(integrator(x0=start, p=_interval_parameters(phase, ends))["xf"]) * scale
+        end = np.asarray(integrator(x0=start, p=_interval_parameters(phase, model, ends))["xf"]) * scale
         miss = end - phase.states[:, ends[1:]]
         out.append(IntervalErrors(np.linalg.norm(miss[0:3], axis=0), np.linalg.norm(miss[3:6], axis=0),
                                   end_times))
     return out
 
 
-def global_errors(transcription, phases: list[PhaseSolution]) -> dict[str, float]:
-    """Fly the whole ascent from lift-off; largest and insertion errors against the NLP."""
+def global_errors(transcription, phases: list[PhaseSolution], models: list[PhaseModel]) -> dict[str, float]:
+    """Fly the whole ascent from lift-off (every phase with its model); largest and insertion
+    errors against the NLP."""
     x = phases[0].states[:, 0].copy()
     max_position = max_velocity = 0.0
-    for phase in phases:
+    for phase, model in zip(phases, models):
         ends = boundary_points(phase.tau, phase.mesh)
         if phase.duration > 0:
-            _, flight = _integrators(transcription, phase)
-            scale = phase.state_scale[:, None]
-            flown = np.asarray(flight(x0=x / phase.state_scale, p=_interval_parameters(phase, ends))["xf"]) * scale
+            _, flight = _integrators(transcription, phase, model)
+            scale = model.state_scale[:, None]
+            flown = np.asarray(flight(x0=x / model.state_scale,
+                                      p=_interval_parameters(phase, model, ends))["xf"]) * scale
             targets = phase.states[:, ends[1:]]
             max_position = max(max_position, float(np.linalg.norm(flown[0:3] - targets[0:3], axis=0).max()))
             max_velocity = max(max_velocity, float(np.linalg.norm(flown[3:6] - targets[3:6], axis=0).max()))

@@ -12,33 +12,43 @@ from __future__ import annotations
 import math
 import time
 from dataclasses import dataclass, field, replace
+from itertools import pairwise
+from typing import TYPE_CHECKING
 
 import casadi as ca
 import numpy as np
 
 from ..dynamics.point_mass import N_STATES
 from ..mission.launch import launch_geometry, make_dynamics
-from ..results import AscentResult, PhaseResult, make_insertion
+from ..results import AscentResult, ParameterSensitivity, PhaseResult, PhaseSolution, SolutionDuals, make_insertion
 from ..trajectory import TrajectoryGuess, trajectory_guess
 from ..transcription import Mesh, make_transcription
 from .azimuth import solve_planar_for_inclination, steers_without_yaw
-from .derivatives import structured_derivatives
+from .derivatives import structured_derivatives as derivative_options
 from .guess import default_guess, guess_to_vector
-from .ipopt import CONVERGED_STATUSES
-from .multipliers import transfer_multipliers
+from .ipopt import (
+    DUAL_WARM_START_OPTIONS,
+    NEW_BLOCKS_DUAL_OPTIONS,
+    WARM_START_OPTIONS,
+    WARM_UP_RETRY_OPTIONS,
+    IpoptOptions,
+    failure_reason,
+    is_converged,
+    solver_options,
+)
+from .multipliers import duals_of, transfer_multipliers
 from .nlp import build_nlp
 from .point import point_function, point_settings
 from .refinement import refine_meshes
-from .reintegrate import PhaseSolution, global_errors, local_errors
+from .reintegrate import PhaseModel, global_errors, local_errors
 from .scaling import CanonicalUnits
+
+if TYPE_CHECKING:
+    from ..dynamics.point_mass import PointMassDynamics
+    from ..mission.problem import MissionProblem
 
 #: intervals per phase of the warm-up mesh
 COARSE_INTERVALS = 10
-#: extra Ipopt options (name -> value), for experiments and benchmarks
-IPOPT_OVERRIDES: dict = {}
-#: derivatives assembled from per-point pieces (:mod:`ascentopt.optimal.derivatives`) instead
-#: of CasADi's AD of the whole NLP graph; False only to compare the two (benchmarks/solve_times.py)
-STRUCTURED_DERIVATIVES = True
 
 
 def initial_meshes(problem, intervals: int) -> list[Mesh]:
@@ -53,11 +63,12 @@ def initial_meshes(problem, intervals: int) -> list[Mesh]:
     return meshes
 
 
-def solve(problem, transcription: str | None = None, intervals: int | None = None,
+def solve(problem: MissionProblem, *, transcription: str | None = None, intervals: int | None = None,
           guess: TrajectoryGuess | None = None, refine: bool = True, verbose: bool = False,
           degree: int | None = None, symbolic: str = "MX", meshes: list[Mesh] | None = None,
-          sensitivities: bool = False) -> AscentResult:
-    """Optimal ascent of ``problem`` (a :class:`ascentopt.MissionProblem`).
+          sensitivities: bool = False, ipopt: IpoptOptions | None = None,
+          structured_derivatives: bool = True) -> AscentResult:
+    """Optimal ascent of ``problem``.
 
     ``transcription`` ("hermite-simpson" | "radau"), ``intervals`` per phase and the Radau
     ``degree`` default to the mission's ``[solver]`` settings; ``guess`` to the default guess.
@@ -65,13 +76,15 @@ def solve(problem, transcription: str | None = None, intervals: int | None = Non
     Never raises for a failed solve: the result has ``success=False`` and a message.
 
     ``meshes`` (one per phase) replace the uniform starting mesh, e.g. a previous result's final
-    meshes ``[p.mesh for p in result.raw["phases"]]``: with ``refine=False`` and that result as the
-    ``guess``, a neighbouring problem is solved on exactly the same discretisation (what finite
-    differences of the optimum need). ``sensitivities=True`` adds the design scale factors of
-    :mod:`ascentopt.optimal.nlp` (dry mass, Isp, thrust per element) to every mesh round; the result's
-    ``raw["sensitivities"]`` then holds, per parameter label, the objective's derivative with respect
-    to the scale factor in mission units (kg, or s for min-time, per unit of scale) and
-    ``raw["parameters"]`` the parameters (:class:`ascentopt.optimal.nlp.SensitivityParameter`).
+    ``result.meshes``: with ``refine=False`` and that result as the ``guess``, a neighbouring
+    problem is solved on exactly the same discretisation (what finite differences of the optimum
+    need). ``sensitivities=True`` adds the design scale factors of :mod:`ascentopt.optimal.nlp`
+    (dry mass, Isp, thrust per element) to every mesh round; the result's ``sensitivities`` then
+    hold the objective's derivative with respect to each.
+
+    ``ipopt``: extra Ipopt options for every round (:class:`ascentopt.optimal.ipopt.IpoptOptions`).
+    ``structured_derivatives``: the NLP's derivatives assembled from per-point pieces
+    (:mod:`ascentopt.optimal.derivatives`); False uses CasADi's AD of the whole graph (to compare).
 
     A free launch azimuth with ``yaw_steering = false`` is solved as a planar ascent at the azimuth
     that reaches the target inclination (:mod:`ascentopt.optimal.azimuth`; ``launch_azimuth`` of
@@ -80,7 +93,8 @@ def solve(problem, transcription: str | None = None, intervals: int | None = Non
     if steers_without_yaw(problem):
         return solve_planar_for_inclination(
             problem, solve, guess=guess, transcription=transcription, intervals=intervals, refine=refine,
-            verbose=verbose, degree=degree, symbolic=symbolic, meshes=meshes, sensitivities=sensitivities)
+            verbose=verbose, degree=degree, symbolic=symbolic, meshes=meshes, sensitivities=sensitivities,
+            ipopt=ipopt, structured_derivatives=structured_derivatives)
     settings = problem.solver
     scheme = make_transcription(transcription or settings.transcription, degree or settings.radau_degree)
     t_build = time.perf_counter()
@@ -93,20 +107,35 @@ def solve(problem, transcription: str | None = None, intervals: int | None = Non
         raise ValueError(f"{len(meshes)} meshes for {len(problem.phases)} phases")
     meshes = list(meshes)
     progress = _Progress(build_seconds=time.perf_counter() - t_build)
-    context = (dynamics, scheme, units, launch_state, symbolic, verbose, sensitivities)
+    context = _Context(dynamics, scheme, units, launch_state, symbolic, verbose, sensitivities,
+                       ipopt, structured_derivatives)
     if guess is None:
         guess = default_guess(problem, launch_state, frame)
     warm = _warm_up(problem, context, meshes, guess, progress) if not guess.converged else None
-    previous = warm or guess.duals         # multipliers to start from (None: Ipopt's own)
+    # multipliers to start from (None: Ipopt's own)
+    previous = warm.duals if warm is not None else guess.duals
     if warm is not None:
         guess = trajectory_guess(warm.phases, _payload(warm.nlp, warm.w), scheme)
     run = _refinement_rounds(problem, context, meshes, guess, progress, refine,
                              first_options=WARM_START_OPTIONS if guess.converged else {}, previous=previous)
     message, success = _verdict(problem, run.nlp, run.g, run.status, run.converged, run.accuracy,
                                 run.rounds)
-    p = progress
-    return _assemble(problem, run.nlp, run.w, run.solution, run.phases, run.status, success, message,
-                     p.iterations, p.solve_seconds, p.build_seconds, run.accuracy, p.history, scheme)
+    return _assemble(problem, run.last, success, message, progress, run.accuracy, scheme)
+
+
+@dataclass(frozen=True)
+class _Context:
+    """What every NLP round of one solve shares: the model, the transcription, the options."""
+
+    dynamics: PointMassDynamics
+    scheme: object
+    units: CanonicalUnits
+    launch_state: tuple
+    symbolic: str
+    verbose: bool
+    sensitivities: bool
+    ipopt: IpoptOptions | None
+    structured_derivatives: bool
 
 
 @dataclass
@@ -132,20 +161,19 @@ class _Progress:
 class _Run:
     """The last mesh round of a solve, the accuracy of its solution, how many rounds it took."""
 
-    last: "_Round"
+    last: _Round
     accuracy: dict
     rounds: int
 
-    def __getattr__(self, name):            # nlp, w, g, phases, status, solution, converged
+    def __getattr__(self, name):            # nlp, w, g, phases, status, converged
         return getattr(self.last, name)
 
 
-def _warm_up(problem, context, meshes, guess, progress) -> "_Round | None":
+def _warm_up(problem, context: _Context, meshes, guess, progress) -> _Round | None:
     """From an interpolated or simulated guess: a coarse mesh, and no angle-of-attack limits
     (state constraints on the attitude, which such a guess may violate wildly). Ipopt converges
     on that easy problem in a few dozen iterations; its solution (returned, None if it failed,
     also when retried with ``WARM_UP_RETRY_OPTIONS``) starts the real one."""
-    dynamics, scheme, units, launch_state, symbolic, verbose, _ = context
     relaxed = problem
     if _has_attitude_limits(problem):
         relaxed = replace(problem, path=replace(problem.path, max_alpha=None, max_q_alpha=None))
@@ -153,8 +181,7 @@ def _warm_up(problem, context, meshes, guess, progress) -> "_Round | None":
     if relaxed is problem and coarse == meshes:
         return None
     for options in ({}, WARM_UP_RETRY_OPTIONS):
-        warm = _solve_round(relaxed, dynamics, scheme, coarse, units, launch_state, symbolic, guess,
-                            verbose, options=options)
+        warm = _solve_round(relaxed, context, coarse, guess, options=options, sensitivities=False)
         progress.add_entry({"round": "warm-up (coarse mesh, no angle-of-attack limits)"
                                      + (", retried with Ipopt's barrier bound" if options else ""),
                             "nodes": warm.nodes, "iterations": warm.iterations, "status": warm.status,
@@ -165,26 +192,23 @@ def _warm_up(problem, context, meshes, guess, progress) -> "_Round | None":
     return None
 
 
-def _refinement_rounds(problem, context, meshes, guess, progress, refine: bool, first_options: dict,
-                       previous=None) -> _Run:
-    """Solve on ``meshes`` from ``guess`` (and the multipliers of the round ``previous``, the
-    warm-up); re-integrate; refine and re-solve until accurate."""
-    dynamics, scheme, units, launch_state, symbolic, verbose, sensitivities = context
+def _refinement_rounds(problem, context: _Context, meshes, guess, progress, refine: bool,
+                       first_options: dict, previous: SolutionDuals | None = None) -> _Run:
+    """Solve on ``meshes`` from ``guess`` (and the multipliers ``previous``, of the warm-up or a
+    warm start); re-integrate; refine and re-solve until accurate."""
+    scheme = context.scheme
     settings = problem.solver
     refinements = settings.max_mesh_refinements if refine else 0
     accuracy: dict = {}
     options = first_options
     for round_ in range(refinements + 1):
-        current = _solve_round(problem, dynamics, scheme, meshes, units, launch_state, symbolic,
-                               guess, verbose, options=options, sensitivities=sensitivities,
-                               previous=previous)
+        current = _solve_round(problem, context, meshes, guess, options=options, previous=previous)
         entry = {"round": round_, "nodes": current.nodes, "iterations": current.iterations,
                  "status": current.status,
                  "objective": _objective_value(problem, current.phases, _payload(current.nlp, current.w))}
         if previous is not None and not current.converged:
             # the carried multipliers led Ipopt astray: the round again from the primal point only
-            retry = _solve_round(problem, dynamics, scheme, meshes, units, launch_state, symbolic,
-                                 guess, verbose, options=options, sensitivities=sensitivities)
+            retry = _solve_round(problem, context, meshes, guess, options=options)
             progress.add(current.iterations, current.solve_seconds, current.build_seconds)
             current = retry
             entry.update({"iterations": current.iterations, "status": current.status,
@@ -195,16 +219,17 @@ def _refinement_rounds(problem, context, meshes, guess, progress, refine: bool, 
         progress.add_entry(entry, current.iterations, current.solve_seconds, current.build_seconds)
         if not current.converged:
             break
-        accuracy = global_errors(scheme, current.phases)
+        accuracy = global_errors(scheme, current.phases, current.models)
         entry.update(accuracy)
         if _accurate(accuracy, settings) or round_ == refinements:
             break
-        refined = refine_meshes(meshes, local_errors(scheme, current.phases), accuracy, settings)
+        refined = refine_meshes(meshes, local_errors(scheme, current.phases, current.models), accuracy,
+                                settings)
         if refined == meshes:       # no interval's error would shrink by splitting it
             break
         meshes = refined
         guess = trajectory_guess(current.phases, _payload(current.nlp, current.w), scheme)
-        previous = current
+        previous = current.duals
     return _Run(current, accuracy, round_ + 1)
 
 
@@ -213,10 +238,11 @@ class _Round:
     """One NLP transcribed, built and solved."""
 
     nlp: object
-    solution: dict
     w: np.ndarray
     g: np.ndarray
-    phases: list
+    duals: SolutionDuals
+    phases: list[PhaseSolution]
+    models: list[PhaseModel]
     status: str
     iterations: int
     build_seconds: float
@@ -224,35 +250,36 @@ class _Round:
 
     @property
     def converged(self) -> bool:
-        return self.status in CONVERGED_STATUSES
+        return is_converged(self.status)
 
     @property
     def nodes(self) -> int:
         return sum(len(p.tau) for p in self.phases)
 
 
-def _solve_round(problem, dynamics, scheme, meshes, units, launch_state, symbolic, guess,
-                 verbose, options: dict, sensitivities: bool = False, previous=None) -> _Round:
-    """Build and solve the NLP on ``meshes`` from ``guess``; with ``previous`` (the round before,
-    on other meshes) its multipliers are carried over (:mod:`ascentopt.optimal.multipliers`)."""
+def _solve_round(problem, context: _Context, meshes, guess, options: dict, sensitivities: bool | None = None,
+                 previous: SolutionDuals | None = None) -> _Round:
+    """Build and solve the NLP on ``meshes`` from ``guess``; with ``previous`` (the multipliers of
+    another round, on other meshes) its multipliers are carried over
+    (:mod:`ascentopt.optimal.multipliers`). ``sensitivities`` defaults to the context's."""
     t0 = time.perf_counter()
-    if sensitivities:
-        nlp = build_nlp(problem, dynamics, scheme, meshes, units, launch_state, symbolic,
-                        sensitivities=True)
+    if context.sensitivities if sensitivities is None else sensitivities:
+        nlp = build_nlp(problem, context.dynamics, context.scheme, meshes, context.units,
+                        context.launch_state, context.symbolic, sensitivities=True)
     else:
-        nlp = build_nlp(problem, dynamics, scheme, meshes, units, launch_state, symbolic)
+        nlp = build_nlp(problem, context.dynamics, context.scheme, meshes, context.units,
+                        context.launch_state, context.symbolic)
     duals = {}
     if previous is not None:
-        moved = transfer_multipliers(previous.nlp, nlp, np.asarray(previous.solution["lam_x"]).ravel(),
-                                     np.asarray(previous.solution["lam_g"]).ravel())
+        moved = transfer_multipliers(previous, nlp)
         if moved is not None:
             duals = {"lam_x0": moved[0], "lam_g0": moved[1]}
             options = {**options, **DUAL_WARM_START_OPTIONS}
-            if [label for label, _ in previous.nlp.constraints.labels] != [label for label, _ in nlp.constraints.labels]:
+            if previous.constraint_labels != [label for label, _ in nlp.constraints.labels]:
                 # new constraint blocks (the limits the warm-up left out), possibly violated: a
                 # barrier parameter that lets Ipopt move
                 options.update(NEW_BLOCKS_DUAL_OPTIONS)
-    solver = _make_solver(nlp, problem.solver, verbose, options)
+    solver = _make_solver(nlp, problem.solver, context, options)
     x0 = guess_to_vector(nlp, guess)
     for parameter in nlp.parameters.values():       # scale factors start at their value, 1
         a, b = nlp.offsets[f"sensitivity[{parameter.kind}:{parameter.element}]"]
@@ -264,8 +291,9 @@ def _solve_round(problem, dynamics, scheme, meshes, units, launch_state, symboli
     t2 = time.perf_counter()
     stats = solver.stats()
     w = np.asarray(solution["x"]).ravel()
-    return _Round(nlp, solution, w, np.asarray(solution["g"]).ravel(), _phase_solutions(nlp, w),
-                  stats.get("return_status", "unknown"), int(stats.get("iter_count", 0)),
+    phases, models = _phase_solutions(nlp, w)
+    return _Round(nlp, w, np.asarray(solution["g"]).ravel(), duals_of(nlp, solution["lam_x"], solution["lam_g"]),
+                  phases, models, stats.get("return_status", "unknown"), int(stats.get("iter_count", 0)),
                   t1 - t0, t2 - t1)
 
 
@@ -274,61 +302,11 @@ def _has_attitude_limits(problem) -> bool:
                                                   or problem.path.max_q_alpha is not None)
 
 
-#: Ipopt options for a start from a converged solution (a refined mesh, the warm-up's answer, a
-#: user's warm start): a small barrier parameter and bound push keep Ipopt near that point. With
-#: the defaults (adaptive mu from 0.1) Delta III on 50 intervals wandered off for 198 iterations
-#: to a poor point; with these it converges in 6 (benchmarks/solve_times.py).
-WARM_START_OPTIONS = {"ipopt.mu_strategy": "monotone", "ipopt.mu_init": 1e-5,
-                      "ipopt.bound_push": 1e-8, "ipopt.bound_frac": 1e-8}
-
-
-#: Ipopt options for a refinement round that also starts from the previous round's multipliers
-#: (moved to the new mesh): the barrier parameter starts near where the previous solve ended.
-#: thesis_300km round 0 -> 1: 28 iterations with WARM_START_OPTIONS from the primal point, 7 with
-#: these and the multipliers (mu_init 1e-5: 21, 1e-7: 13)
-DUAL_WARM_START_OPTIONS = {"ipopt.warm_start_init_point": "yes", "ipopt.mu_init": 1e-9,
-                           "ipopt.warm_start_bound_push": 1e-8, "ipopt.warm_start_mult_bound_push": 1e-8,
-                           "ipopt.warm_start_slack_bound_push": 1e-8}
-
-
-#: ... and for the first round after the warm-up, whose angle-of-attack limits are new (their
-#: multipliers start at zero) and violated: Ipopt iterations of that round on thesis_300km
-#: (Hermite-Simpson / Radau) 35 / 37 from the primal point alone; with the multipliers and mu_init
-#: 1e-3: 40 / 38, 1e-5: 28 / 24, 1e-7: 16 / 16, 1e-9: 22 / 12
-NEW_BLOCKS_DUAL_OPTIONS = {"ipopt.mu_init": 1e-7}
-
-
-#: upper bound of the adaptive barrier parameter (Ipopt's default 1e5). In canonical units the
-#: objective and constraints are O(1), and a barrier above 1 only pushes iterates away: from the
-#: default guess, thesis_300km's warm-up raised mu to 5 and crept for 35 iterations at step
-#: sizes near 1e-4 (70 iterations in all; 30 with this bound). Over the 31 reachable targets of
-#: `benchmarks/warm_starts.py --skip-shipped --sweep 50 --sweep-methods default`: 3069 -> 2604
-#: iterations (median 84 -> 78, worst 310 -> 148), the same outcomes; the 19 unreachable ones
-#: take 12 % longer to be found infeasible
-ADAPTIVE_MU_MAX = 1.0
-#: ... but the bounded barrier can also settle in a locally infeasible region from a poor guess:
-#: Delta III at 2 deg/s (``warm_starts.py --vehicle delta_iii --rate-limit 2``) to 488.9 km /
-#: 98 deg, 633.3 / 63.2 and 633.3 / 98 ended "infeasible" in 230-350 warm-up iterations, which
-#: Ipopt's own bound solves in 24-29 (and the other way round at 488.9 / 80.6). A warm-up that
-#: fails is retried once with it.
-WARM_UP_RETRY_OPTIONS = {"ipopt.mu_max": 1e5}
-
-
-def _make_solver(nlp, settings, verbose, start_options: dict):
-    options = {
-        "ipopt.tol": settings.tolerance,
-        "ipopt.constr_viol_tol": settings.tolerance,
-        "ipopt.max_iter": settings.max_iterations,
-        "ipopt.print_level": 5 if verbose else 0,
-        "ipopt.sb": "yes",
-        "print_time": False,
-        "ipopt.mu_strategy": "adaptive",
-        "ipopt.mu_max": ADAPTIVE_MU_MAX,
-    }
-    options.update(start_options)
-    options.update(IPOPT_OVERRIDES)
-    if STRUCTURED_DERIVATIVES:
-        options.update(structured_derivatives(nlp) or {})
+def _make_solver(nlp, settings, context: _Context, start_options: dict):
+    options = solver_options(settings.tolerance, settings.max_iterations, context.verbose, start_options,
+                             context.ipopt)
+    if context.structured_derivatives:
+        options.update(derivative_options(nlp) or {})
     problem = {"x": nlp.variables.vector, "f": nlp.objective, "g": ca.vertcat(*nlp.constraints.exprs)}
     return ca.nlpsol("ascent", "ipopt", problem, options)
 
@@ -345,10 +323,11 @@ def _payload(nlp, w) -> float:
     return nlp.problem.vehicle.payload_mass
 
 
-def _phase_solutions(nlp, w) -> list[PhaseSolution]:
+def _phase_solutions(nlp, w) -> tuple[list[PhaseSolution], list[PhaseModel]]:
+    """The phases of the NLP solution ``w`` in SI, and the NLP's model of each."""
     units = nlp.units
     us = units.control_scale[:, None]
-    out = []
+    pieces, models = [], []
     start = 0.0
     for p, block in enumerate(nlp.phases):
         xs = block.state_scale[:, None]
@@ -361,14 +340,16 @@ def _phase_solutions(nlp, w) -> list[PhaseSolution]:
             duration = float(w[a]) * units.time
         else:
             duration = float(block.duration) * units.time
-        out.append(PhaseSolution(block.name, block.mesh, block.tau, start, duration, X, U,
-                                 point_function(nlp.dynamics, block.propulsion.burning),
-                                 point_settings(nlp.dynamics, block.propulsion, units, block.state_scale),
-                                 block.state_scale, units.control_scale, units.time, 0.0))
+        model = PhaseModel(point_function(nlp.dynamics, block.propulsion.burning),
+                           point_settings(nlp.dynamics, block.propulsion, units, block.state_scale),
+                           block.state_scale, units.control_scale, units.time)
+        pieces.append((block, start, duration, X, U))
+        models.append(model)
         start += duration
-    for this, nxt in zip(out[:-1], out[1:]):
-        this.mass_drop_after = float(this.states[6, -1] - nxt.states[6, 0])
-    return out
+    drops = [float(this[3][6, -1] - nxt[3][6, 0]) for this, nxt in pairwise(pieces)] + [0.0]
+    phases = [PhaseSolution(block.name, block.mesh, block.tau, start, duration, X, U, model.slopes(X, U), drop)
+              for (block, start, duration, X, U), model, drop in zip(pieces, models, drops)]
+    return phases, models
 
 
 def _verdict(problem, nlp, g, status, converged, accuracy, rounds):
@@ -396,11 +377,7 @@ def _failure_message(problem, nlp, g, status) -> str:
         if v > 1e-6:
             worst[label] = max(worst.get(label, 0.0), float(v))
     ranked = sorted(worst.items(), key=lambda kv: -kv[1])[:3]
-    reason = {
-        "Infeasible_Problem_Detected": "Ipopt finds that the targets and limits cannot all be met",
-        "Maximum_Iterations_Exceeded": "Ipopt ran out of iterations (solver.max_iterations)",
-        "Restoration_Failed": "Ipopt could not restore feasibility",
-    }.get(status, f"Ipopt stopped ({status})")
+    reason = failure_reason(status)
     from ..mission.summary import summarize
     budget = summarize(problem)
     context = (f" The vehicle's ideal delta-v is {budget.total_ideal_delta_v:.0f} m/s for an orbit speed of "
@@ -412,45 +389,45 @@ def _failure_message(problem, nlp, g, status) -> str:
     return f"no optimal ascent: {reason}.{context}"
 
 
-def _assemble(problem, nlp, w, solution, phases, status, success, message, iterations,
-              solve_seconds, build_seconds, accuracy, history, scheme) -> AscentResult:
+def _assemble(problem, run: _Round, success: bool, message: str, progress: _Progress, accuracy: dict,
+              scheme) -> AscentResult:
     from ..mission.series import phase_series
-    earth = problem.earth
+    nlp, phases = run.nlp, run.phases
     results = []
-    for block, ph in zip(nlp.phases, phases):
+    for block, ph, model in zip(nlp.phases, phases, run.models):
         series = phase_series(problem, nlp.dynamics, block.propulsion, ph.times, ph.states, ph.controls,
-                              outputs=ph.outputs())
+                              outputs=model.outputs(ph.states, ph.controls))
         results.append(PhaseResult(ph.name, ph.start_time, ph.start_time + ph.duration, series))
     last = phases[-1]
-    insertion = make_insertion(earth, last.start_time + last.duration, last.states[:, -1])
-    lam = np.asarray(solution["lam_g"]).ravel()
-    multipliers = _multipliers_by_label(nlp, lam)
-    payload = _payload(nlp, w)
-    raw = {"x": w, "phases": phases, "nlp": nlp,
-           "lam_x": np.asarray(solution["lam_x"]).ravel(), "lam_g": lam}
-    if nlp.parameters:
-        raw["parameters"] = dict(nlp.parameters)
-        raw["sensitivities"] = _parameter_sensitivities(problem, nlp, multipliers)
+    insertion = make_insertion(problem.earth, last.start_time + last.duration, last.states[:, -1])
+    multipliers = _multipliers_by_label(nlp, run.duals.lam_g)
+    payload = _payload(nlp, run.w)
     return AscentResult(
-        success=success, status=status, message=message,
+        success=success, status=run.status, message=message,
         objective=_objective_value(problem, phases, payload),
-        iterations=iterations, solve_seconds=solve_seconds, build_seconds=build_seconds,
+        iterations=progress.iterations, solve_seconds=progress.solve_seconds,
+        build_seconds=progress.build_seconds,
         problem_name=problem.name, objective_kind=problem.objective, transcription=scheme.name,
         final_mass=insertion.mass, payload_mass=payload, phases=results,
         insertion=insertion,
-        margins=_margins(problem, results), accuracy=accuracy, mesh_history=history,
+        margins=_margins(problem, results), accuracy=accuracy, mesh_history=progress.history,
         multipliers=multipliers, nodes=sum(len(p.tau) for p in phases),
-        raw=raw)
+        transcription_degree=getattr(scheme, "degree", None), phase_solutions=tuple(phases),
+        duals=run.duals, sensitivities=_parameter_sensitivities(problem, nlp, multipliers))
 
 
-def _parameter_sensitivities(problem, nlp, multipliers) -> dict[str, float]:
+def _parameter_sensitivities(problem, nlp, multipliers) -> dict[str, ParameterSensitivity]:
     """d(objective in mission units)/d(scale factor) per sensitivity parameter, from the multipliers
     of the equalities ``scale - 1 = 0``. With CasADi's Lagrangian f + lam' g, the optimal canonical
     objective f* moves by -lam per unit of scale; the mission objective is -f* M for the
     maximisations (kg), f* M for min-propellant (kg) and f* T for min-time (s)."""
+    if not nlp.parameters:
+        return {}
     factor = {"max-final-mass": -nlp.units.mass, "max-payload": -nlp.units.mass,
               "min-propellant": nlp.units.mass, "min-time": nlp.units.time}[problem.objective]
-    return {label: float(-factor * multipliers[label][0]) for label in nlp.parameters}
+    return {label: ParameterSensitivity(label, p.kind, p.element, float(p.nominal),
+                                        float(-factor * multipliers[label][0]))
+            for label, p in nlp.parameters.items()}
 
 
 def _objective_value(problem, phases, payload) -> float:

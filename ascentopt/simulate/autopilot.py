@@ -168,11 +168,11 @@ class AttitudeHistory:
     # -- construction ----------------------------------------------------------------------
     @classmethod
     def from_result(cls, result) -> "AttitudeHistory":
-        """From an :class:`ascentopt.AscentResult` (its ``raw["phases"]``: states 9 x n with r, v,
+        """From an :class:`ascentopt.AscentResult` (its ``phase_solutions``: states 9 x n with r, v,
         m, pitch, yaw; controls pitch rate, yaw rate, throttle)."""
         phases = [HistoryPhase(p.times, p.states[7], p.states[8], p.controls[0], p.controls[1],
                                p.controls[2], p.states[0:3], p.states[3:6], p.name, p.states[6])
-                  for p in result.raw["phases"]]
+                  for p in result.phase_solutions]
         return cls(phases, float(result.payload_mass), getattr(result, "problem_name", ""))
 
     def to_dict(self) -> dict:

@@ -21,8 +21,7 @@ class AttitudeProfile:
         0.13 m/s off at insertion on a mesh with 2 s between the points of stage 2; with these
         samples 1.0 m and 0.003 m/s (Delta III: 1.4 m, 0.001 m/s)."""
         from ..trajectory import trajectory_guess
-        transcription = result.raw["nlp"].transcription
-        guess = trajectory_guess(result.raw["phases"], result.payload_mass, transcription)
+        guess = trajectory_guess(result.phase_solutions, result.payload_mass, result.make_transcription())
         return cls([_resampled(t, samples_per_step) for t in guess.phases])
 
     def attitude(self, phase_index, time, state):

@@ -11,15 +11,20 @@ from __future__ import annotations
 import json
 import math
 import time
-from contextlib import contextmanager
 from dataclasses import dataclass, replace
 from pathlib import Path
-from typing import Callable, Iterable
+from typing import TYPE_CHECKING, Callable, Iterable
 
 import numpy as np
 
 from ..constants import G0
 from ..errors import ProblemError
+from ..optimal.ipopt import IpoptOptions, is_converged
+
+if TYPE_CHECKING:
+    from ..mission.problem import MissionProblem
+    from ..results import AscentResult
+    from ..trajectory import TrajectoryGuess
 
 
 # -- mission variants --------------------------------------------------------------------------
@@ -112,33 +117,19 @@ class Solved:
 #: neighbour's optimum Ipopt needs 20-80; now and then it wanders off for a thousand instead
 WARM_MAX_ITERATIONS = 300
 #: Ipopt options for the first solve from a *neighbouring* problem's optimum (another orbit of a
-#: payload map): that guess misses this problem's targets, and the barrier parameter of a mesh
-#: refinement's warm start (1e-5, :data:`ascentopt.optimal.solve.WARM_START_OPTIONS`) then pins
-#: Ipopt to the bounds; from 1e-2 it converges in about a hundred iterations (payload-map
-#: neighbours 5 deg / 20 km apart on the thesis 400 km vehicle: 1e-5 failed two of three, 1e-4 two of
-#: three, 1e-2 none)
-NEIGHBOUR_IPOPT_OPTIONS = {"ipopt.mu_init": 1e-2, "ipopt.bound_push": 1e-6, "ipopt.bound_frac": 1e-6}
-_CONVERGED = ("Solve_Succeeded", "Solved_To_Acceptable_Level")
+#: payload map): that guess misses this problem's targets, and the small barrier parameter of a
+#: mesh refinement's warm start (:data:`ascentopt.optimal.ipopt.WARM_START_OPTIONS`) then pins
+#: Ipopt to the bounds; from 1e-2 it converges in about a hundred iterations
+NEIGHBOUR_IPOPT_OPTIONS = IpoptOptions({"ipopt.mu_init": 1e-2, "ipopt.bound_push": 1e-6,
+                                        "ipopt.bound_frac": 1e-6})
 
 
-@contextmanager
-def ipopt_options(options: dict | None):
-    """Extra Ipopt options for the solves inside the block (:data:`ascentopt.optimal.solve.IPOPT_OVERRIDES`)."""
-    from ..optimal import solve as module
-    saved = dict(module.IPOPT_OVERRIDES)
-    module.IPOPT_OVERRIDES.update(options or {})
-    try:
-        yield
-    finally:
-        module.IPOPT_OVERRIDES.clear()
-        module.IPOPT_OVERRIDES.update(saved)
-
-
-def solve_warm(problem, guess=None, meshes=None, start: str = "default guess", refine: bool = True,
-               fallback: bool = True, max_warm_iterations: int | None = WARM_MAX_ITERATIONS,
-               neighbour: bool = False, **options) -> Solved:
-    """Solve ``problem`` from ``guess`` (a converged neighbour's :func:`trajectory_guess`, or None)
-    on ``meshes`` (None: the mission's starting mesh).
+def solve_warm(problem: MissionProblem, guess: TrajectoryGuess | None = None, meshes: list | None = None,
+               start: str = "default guess", refine: bool = True, fallback: bool = True,
+               max_warm_iterations: int | None = WARM_MAX_ITERATIONS, neighbour: bool = False,
+               **options) -> Solved:
+    """Solve ``problem`` from ``guess`` (a converged neighbour's :func:`guess_of`, or None)
+    on ``meshes`` (None: the mission's starting mesh); ``options`` go to :func:`ascentopt.solve`.
 
     ``neighbour``: the guess is another problem's optimum far enough away to need
     :data:`NEIGHBOUR_IPOPT_OPTIONS`: it is solved with them on ``meshes`` first, then (if that mesh
@@ -153,16 +144,16 @@ def solve_warm(problem, guess=None, meshes=None, start: str = "default guess", r
         attempt = replace(problem, solver=replace(problem.solver, max_iterations=min(
             problem.solver.max_iterations, max_warm_iterations)))
     if guess is not None and neighbour:
-        with ipopt_options(NEIGHBOUR_IPOPT_OPTIONS):
-            result = solve(attempt, guess=guess, meshes=meshes, refine=False, **options)
-        if refine and result.status in _CONVERGED and not result.success:
+        first = dict(options, ipopt=NEIGHBOUR_IPOPT_OPTIONS.updated(options.get("ipopt")))
+        result = solve(attempt, guess=guess, meshes=meshes, refine=False, **first)
+        if refine and is_converged(result.status) and not result.success:
             iterations = result.iterations
-            result = solve(attempt, guess=guess_of(result), meshes=meshes_of(result), refine=True, **options)
-            result.iterations += iterations
+            result = solve(attempt, guess=guess_of(result), meshes=result.meshes, refine=True, **options)
+            result = replace(result, iterations=result.iterations + iterations)
     else:
         result = solve(attempt, guess=guess, meshes=meshes, refine=refine, **options)
     if not result.success and fallback and guess is not None:
-        if meshes is not None and not refine and result.status in _CONVERGED:
+        if meshes is not None and not refine and is_converged(result.status):
             # converged, but the fixed mesh is too coarse for this variant: refine it
             result = solve(attempt, guess=guess, meshes=meshes, refine=True, **options)
             start += ", mesh refined"
@@ -172,15 +163,15 @@ def solve_warm(problem, guess=None, meshes=None, start: str = "default guess", r
     return Solved(result, time.perf_counter() - t0, start)
 
 
-def guess_of(result):
+def guess_of(result: AscentResult) -> TrajectoryGuess:
     """A converged result as a warm start for a neighbouring problem."""
     from ..trajectory import trajectory_guess
-    return trajectory_guess(result.raw["phases"], result.payload_mass)
+    return trajectory_guess(result.phase_solutions, result.payload_mass)
 
 
-def meshes_of(result) -> list:
+def meshes_of(result: AscentResult) -> list:
     """The final meshes of a result (one per phase)."""
-    return [p.mesh for p in result.raw["phases"]]
+    return result.meshes
 
 
 # -- output -------------------------------------------------------------------------------------

@@ -238,16 +238,14 @@ def sensitivity_study(problem, elements: list[str] | None = None, kinds: list[st
                              step, solve_seconds=solve_seconds)
     if not base.success:
         return study
-    parameters = base.raw["parameters"]
-    values = base.raw["sensitivities"]
-    for label, parameter in parameters.items():
+    for label, parameter in base.sensitivities.items():
         if elements and parameter.element not in elements:
             continue
         if kinds and parameter.kind not in kinds:
             continue
         display_unit, si, _ = DISPLAY[parameter.kind]
         study.items.append(Sensitivity(label, parameter.kind, parameter.element, parameter.nominal / si,
-                                       display_unit, values[label]))
+                                       display_unit, parameter.derivative))
     if not check:
         return study
     t1 = time.perf_counter()

@@ -76,11 +76,11 @@ def test_turned_guess_keeps_the_pad_and_the_attitude():
     turned_site = replace(flown.launch_site, azimuth=flown.launch_site.azimuth + math.radians(2.0))
     new, _ = launch_geometry(replace(flown, launch_site=turned_site))
     guess = turned_guess(result, old, new)
-    for original, phase in zip(result.raw["phases"], guess.phases):
+    for original, phase in zip(result.phase_solutions, guess.phases):
         np.testing.assert_allclose(np.linalg.norm(phase.states[0:3], axis=0),
                                    np.linalg.norm(original.states[0:3], axis=0), rtol=1e-12)
         np.testing.assert_allclose(np.linalg.norm(phase.states[3:6], axis=0),
                                    np.linalg.norm(original.states[3:6], axis=0), rtol=1e-12)
         np.testing.assert_array_equal(phase.states[6:9], original.states[6:9])
-    first = result.raw["phases"][0].states[0:3, 0]
+    first = result.phase_solutions[0].states[0:3, 0]
     np.testing.assert_allclose(guess.phases[0].states[0:3, 0], first, atol=1e-6 * np.linalg.norm(first))

@@ -43,7 +43,7 @@ def test_refined_mesh_guess_meets_the_new_defects(name, own_limit, ratio):
     coarse = ascentopt.solve(problem, transcription=name, intervals=10, refine=False)
     assert coarse.success or coarse.status == "Solve_Succeeded"
     scheme = make_transcription(name, problem.solver.radau_degree)
-    phases = coarse.raw["phases"]
+    phases = coarse.phase_solutions
     fine = [phase.mesh.split(list(range(phase.mesh.intervals))) for phase in phases]
     own = largest_defect(problem, scheme, fine, solve_module.trajectory_guess(phases, coarse.payload_mass, scheme))
     spline = largest_defect(problem, scheme, fine, solve_module.trajectory_guess(phases, coarse.payload_mass))
