@@ -279,8 +279,8 @@ def as_history(source) -> AttitudeHistory:
         return source
     if isinstance(source, dict):
         return AttitudeHistory.from_dict(source)
-    raw = getattr(source, "raw", None)
-    if isinstance(raw, dict) and "phases" in raw:
+    from ..results import AscentResult
+    if isinstance(source, AscentResult) and source.phase_solutions:
         return AttitudeHistory.from_result(source)
     phases = []
     for item in getattr(source, "phases", source):
