@@ -46,6 +46,8 @@ from .scaling import CanonicalUnits
 if TYPE_CHECKING:
     from ..dynamics.point_mass import PointMassDynamics
     from ..mission.problem import MissionProblem
+    from ..transcription import Transcription
+    from .nlp import AscentNLP
 
 #: intervals per phase of the warm-up mesh
 COARSE_INTERVALS = 10
@@ -128,7 +130,7 @@ class _Context:
     """What every NLP round of one solve shares: the model, the transcription, the options."""
 
     dynamics: PointMassDynamics
-    scheme: object
+    scheme: Transcription
     units: CanonicalUnits
     launch_state: tuple
     symbolic: str
@@ -237,7 +239,7 @@ def _refinement_rounds(problem, context: _Context, meshes, guess, progress, refi
 class _Round:
     """One NLP transcribed, built and solved."""
 
-    nlp: object
+    nlp: AscentNLP
     w: np.ndarray
     g: np.ndarray
     duals: SolutionDuals
