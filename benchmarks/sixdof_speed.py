@@ -24,10 +24,10 @@ import time
 from pathlib import Path
 
 import ascentopt
-from ascentopt.montecarlo import run_montecarlo
 from ascentopt.optimal.solve import solve
 from ascentopt.simulate.autopilot import AttitudeHistory
 from ascentopt.simulate.sixdof import SixDofSettings, SixDofSimulator
+from ascentopt.verification import run_montecarlo
 
 ROOT = Path(__file__).resolve().parents[1]
 

@@ -225,9 +225,8 @@ NOTEBOOKS = {
             from matplotlib.patches import Rectangle
 
             import ascentopt
-            from ascentopt.montecarlo import run_montecarlo
             from ascentopt.plotting import new_figure
-            from ascentopt.verify import verify
+            from ascentopt.verification import run_montecarlo, verify
 
             problem = ascentopt.MissionProblem.from_toml(Path('..') / 'problems' / 'thesis_300km.toml')
 

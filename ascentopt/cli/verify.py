@@ -137,7 +137,7 @@ def _run(command, args) -> int:
 
 
 def _verify(problem, args) -> int:
-    from ..verify import verify
+    from ..verification import verify
     history, result, problem = _optimum(problem, args.result)
     report = verify(problem, result, history=history)
     print(report.summary_text())
@@ -147,7 +147,7 @@ def _verify(problem, args) -> int:
 
 
 def _montecarlo(problem, args) -> int:
-    from ..montecarlo import run_montecarlo, size_propellant_reserve
+    from ..verification import run_montecarlo, size_propellant_reserve
     if not problem.dispersions:
         print(f"note: {args.problem} has no [dispersions] section: every sample is the nominal flight",
               file=sys.stderr)

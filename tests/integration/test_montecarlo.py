@@ -1,4 +1,4 @@
-"""Monte Carlo dispersions of the thesis 300 km optimum in 6-DOF (ascentopt.montecarlo): the
+"""Monte Carlo dispersions of the thesis 300 km optimum in 6-DOF (ascentopt.verification): the
 [dispersions] section, seeded reproducibility (twice, and whatever the workers), a local Dask
 cluster, failed samples kept with their reason, the written report and the CLI."""
 
@@ -14,8 +14,8 @@ import pytest
 from ascentopt.cli import main as run_ascentopt
 from ascentopt.errors import ProblemError
 from ascentopt.mission.problem import Dispersion, Dispersions, MissionProblem
-from ascentopt.montecarlo import draw_inputs, perturbation_from_inputs, run_montecarlo
 from ascentopt.simulate.autopilot import AttitudeHistory
+from ascentopt.verification import draw_inputs, perturbation_from_inputs, run_montecarlo
 from tests.conftest import PROBLEMS, load, solved
 
 NAME = "thesis_300km"

@@ -18,7 +18,7 @@ import ascentopt
 from ascentopt.mission.launch import as_flown, launch_geometry
 from ascentopt.optimal.azimuth import INCLINATION_TOLERANCE, turned_guess
 from ascentopt.orbit import launch_azimuth_rotating
-from ascentopt.verify import verify
+from ascentopt.verification import verify
 
 from ..conftest import PROBLEMS
 

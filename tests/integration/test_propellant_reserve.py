@@ -13,8 +13,8 @@ import math
 
 import pytest
 
-from ascentopt.montecarlo import propellant_needed, run_montecarlo, size_propellant_reserve
 from ascentopt.simulate.autopilot import AttitudeHistory
+from ascentopt.verification import propellant_needed, run_montecarlo, size_propellant_reserve
 from tests.conftest import load, solved
 
 BASE, RESERVE = "thesis_300km", "thesis_300km_reserve"

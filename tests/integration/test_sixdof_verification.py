@@ -1,4 +1,4 @@
-"""The thesis optima flown as rigid bodies (ascentopt.simulate.sixdof, ascentopt.verify).
+"""The thesis optima flown as rigid bodies (ascentopt.simulate.sixdof, ascentopt.verification).
 
 1. With ideal (infinite-bandwidth) attitude the 6-DOF model is the optimizer's 3-DOF model in
    6-DOF clothing: it reproduces the 3-DOF forward simulation of the same attitude history.
@@ -21,7 +21,7 @@ from ascentopt.mission.problem import MissionProblem, VerificationSettings
 from ascentopt.simulate.autopilot import AttitudeHistory
 from ascentopt.simulate.forward import simulate
 from ascentopt.simulate.sixdof import Gust, Perturbation, SixDofSettings, SixDofSimulator, WindProfile
-from ascentopt.verify import verify
+from ascentopt.verification import verify
 from tests.conftest import PROBLEMS, load, solved
 
 

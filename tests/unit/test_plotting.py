@@ -19,7 +19,8 @@ ROOT = Path(__file__).resolve().parents[2]
 
 #: every module that draws a figure (plus the package and the CLIs that call them)
 FIGURE_MODULES = (
-    "ascentopt", "ascentopt.plotting", "ascentopt.verify", "ascentopt.studies.compare", "ascentopt.montecarlo",
+    "ascentopt", "ascentopt.plotting", "ascentopt.verification", "ascentopt.verification.plots",
+    "ascentopt.studies.compare",
     "ascentopt.engineering.closed_loop", "ascentopt.engineering.newton", "ascentopt.studies",
     "ascentopt.studies.common", "ascentopt.studies.payload_map", "ascentopt.studies.split",
     "ascentopt.studies.sensitivities", "ascentopt.studies.fractions", "ascentopt.cli",

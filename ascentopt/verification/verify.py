@@ -16,22 +16,28 @@ import math
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
-from .mission.launch import as_flown
-from .results import make_insertion
-from .simulate.autopilot import AttitudeHistory, as_history
-from .simulate.sixdof import SixDofFlight, SixDofSettings, SixDofSimulator
+from ..mission.launch import as_flown
+from ..results import Insertion, make_insertion
+from ..simulate.autopilot import AttitudeHistory, as_history
+from ..simulate.sixdof import SixDofFlight, SixDofSettings, SixDofSimulator
+from .plots import save_verification_plot
 
-__all__ = ["VerificationReport", "verify", "insertion_errors", "within_tolerances",
-           "ALPHA_DYNAMIC_PRESSURE"]
+if TYPE_CHECKING:
+    from ..mission.problem import MissionProblem
+    from ..results import AscentResult
+
+__all__ = ["VerificationReport", "verify", "insertion_errors", "tolerances_of", "within_tolerances",
+           "flight_peaks", "optimum_to_fly", "ALPHA_DYNAMIC_PRESSURE"]
 
 #: the angle of attack is reported where the dynamic pressure is at least this (Pa)
 ALPHA_DYNAMIC_PRESSURE = 1e3
 
 
-def insertion_errors(flown, reference) -> dict[str, float]:
+def insertion_errors(flown: Insertion, reference: Insertion) -> dict[str, float]:
     """6-DOF minus NLP at insertion, in report units (km, m/s, deg, deg)."""
     return {"altitude_km": (flown.altitude - reference.altitude) / 1e3,
             "speed_m_s": flown.speed - reference.speed,
@@ -39,19 +45,22 @@ def insertion_errors(flown, reference) -> dict[str, float]:
             "inclination_deg": math.degrees(flown.inclination - reference.inclination)}
 
 
-def tolerances_of(problem) -> dict[str, float]:
+def tolerances_of(problem: MissionProblem) -> dict[str, float]:
+    """The mission's ``[verification]`` tolerances in the units of :func:`insertion_errors`."""
     v = problem.verification
     return {"altitude_km": v.altitude_tolerance / 1e3, "speed_m_s": v.speed_tolerance,
             "flight_path_angle_deg": math.degrees(v.flight_path_angle_tolerance),
             "inclination_deg": math.degrees(v.inclination_tolerance)}
 
 
-def within_tolerances(errors: dict, tolerances: dict) -> list[str]:
+def within_tolerances(errors: dict[str, float], tolerances: dict[str, float]) -> list[str]:
     """Names of the errors beyond their tolerance (empty: all within)."""
     return [k for k, tol in tolerances.items() if not abs(errors[k]) <= tol]
 
 
-def flight_peaks(problem, flight: SixDofFlight) -> dict[str, float]:
+def flight_peaks(problem: MissionProblem, flight: SixDofFlight) -> dict[str, float]:
+    """Peaks of a 6-DOF flight in report units: alpha (where q >= :data:`ALPHA_DYNAMIC_PRESSURE`
+    below the mission's alpha-limit altitude), q, q-alpha, gimbal deflection and command."""
     s = flight.series
     low = (s["dynamic_pressure"] >= ALPHA_DYNAMIC_PRESSURE) & (s["altitude"] <= problem.path.alpha_limit_altitude)
     return {"max_alpha_deg": flight.peak("alpha", low), "max_q_kpa": flight.peak("dynamic_pressure") / 1e3,
@@ -110,7 +119,8 @@ class VerificationReport:
                  "  insertion error (6-DOF - NLP)       value    tolerance",
                  f"    altitude            [km]   {e['altitude_km']:+10.4f}   {tol['altitude_km']:g}",
                  f"    speed               [m/s]  {e['speed_m_s']:+10.4f}   {tol['speed_m_s']:g}",
-                 f"    flight-path angle   [deg]  {e['flight_path_angle_deg']:+10.5f}   {tol['flight_path_angle_deg']:g}",
+                 f"    flight-path angle   [deg]  {e['flight_path_angle_deg']:+10.5f}   "
+                 f"{tol['flight_path_angle_deg']:g}",
                  f"    inclination         [deg]  {e['inclination_deg']:+10.5f}   {tol['inclination_deg']:g}",
                  f"  cut-off: {self.cutoff}, propellant left {self.propellant_margin_kg:.2f} kg"
                  + (f" (reserve {self.propellant_reserve_kg:.2f} kg)" if self.propellant_reserve_kg > 0 else ""),
@@ -122,7 +132,7 @@ class VerificationReport:
                  f"  6-DOF flight {self.real_time_factor:.0f}x faster than real time"]
         return "\n".join(lines)
 
-    def write(self, out_dir) -> list[Path]:
+    def write(self, out_dir: str | Path) -> list[Path]:
         """``verification.json``, ``verification.png`` (overlays 6-DOF vs NLP) and the flown
         ``attitude_history.json`` (so ``verify --result`` can fly it again without solving)."""
         out = Path(out_dir)
@@ -136,18 +146,21 @@ class VerificationReport:
         return paths
 
 
-def optimum_to_fly(problem, result, purpose: str):
+def optimum_to_fly(problem: MissionProblem, result: AscentResult | None,
+                   purpose: str) -> tuple[MissionProblem, AscentResult]:
     """(the mission as the optimum flew it, the optimum): ``result``, or ``problem`` solved when it
     is None; raises ValueError naming ``purpose`` when there is no optimum."""
     if result is None:
-        from .optimal.solve import solve
+        from ..optimal.solve import solve
         result = solve(problem)
     if not result.success:
         raise ValueError(f"the optimum to {purpose} was not found: {result.message}")
     return as_flown(problem, result.launch_azimuth), result
 
 
-def verify(problem, result=None, *, history=None, settings: SixDofSettings | None = None) -> VerificationReport:
+def verify(problem: MissionProblem, result: AscentResult | None = None, *,
+           history: AttitudeHistory | AscentResult | dict | None = None,
+           settings: SixDofSettings | None = None) -> VerificationReport:
     """Fly ``problem``'s optimum in 6-DOF and compare with the NLP.
 
     ``result``: an :class:`ascentopt.AscentResult` (solved here when neither it nor ``history``
@@ -196,7 +209,7 @@ def verify(problem, result=None, *, history=None, settings: SixDofSettings | Non
         reference_series=reference_series or _series_of_history(problem, history), history=history)
 
 
-def _series_of_history(problem, history: AttitudeHistory) -> list[dict]:
+def _series_of_history(problem: MissionProblem, history: AttitudeHistory) -> list[dict]:
     """Altitude, speed and flight-path angle of the reference trajectory (no air data)."""
     out = []
     for phase in history.phases:
@@ -208,43 +221,3 @@ def _series_of_history(problem, history: AttitudeHistory) -> list[dict]:
         out.append({"time": phase.time, "altitude": altitude, "inertial_speed": speed,
                     "flight_path_angle": np.degrees(np.arcsin(np.clip(np.sum(r * v, 0) / (radius * speed), -1, 1)))})
     return out
-
-
-#: overlay panels: (series name, factor, label)
-_PANELS = (("altitude", 1e-3, "altitude [km]"), ("inertial_speed", 1.0, "inertial speed [m/s]"),
-           ("flight_path_angle", 1.0, "flight-path angle [deg]"), ("alpha", 1.0, "angle of attack [deg]"),
-           ("dynamic_pressure", 1e-3, "dynamic pressure [kPa]"))
-
-
-def save_verification_plot(report: VerificationReport, path) -> Path:
-    """Six panels against time: altitude, speed, flight-path angle, alpha, q (6-DOF and NLP)
-    and the gimbal angles with their limits."""
-    from .plotting import new_figure, save_figure
-
-    flight = report.flight.series
-    fig, axes = new_figure(3, 2, figsize=(11, 10), sharex=True)
-    for ax, (name, factor, label) in zip(axes.ravel(), _PANELS):
-        for k, phase in enumerate(report.reference_series or []):
-            if name in phase:
-                ax.plot(phase["time"], np.asarray(phase[name]) * factor, color="tab:gray", lw=2.5,
-                        alpha=0.6, label="NLP" if k == 0 else None)
-        ax.plot(flight["time"], flight[name] * factor, color="tab:blue", lw=1.0, label="6-DOF")
-        ax.set_ylabel(label)
-        ax.grid(True, alpha=0.3)
-    if report.reference_series:
-        axes[1, 1].set_ylim(-1, max(15.0, 1.1 * report.max_alpha_deg))
-    ax = axes[2, 1]
-    ax.plot(flight["time"], flight["gimbal_pitch"], label="pitch gimbal")
-    ax.plot(flight["time"], flight["gimbal_yaw"], label="yaw gimbal")
-    for sign in (1, -1):
-        ax.axhline(sign * report.gimbal_limit_deg, color="tab:red", ls="--", lw=1,
-                   label="limit" if sign > 0 else None)
-    ax.set_ylabel("gimbal angle [deg]")
-    ax.grid(True, alpha=0.3)
-    for ax in axes.ravel():
-        ax.legend(fontsize=7, loc="best")
-    for ax in axes[-1]:
-        ax.set_xlabel("time [s]")
-    fig.suptitle(f"{report.problem_name}: 6-DOF vs NLP ({'passed' if report.passed else 'failed'})")
-    fig.tight_layout()
-    return save_figure(fig, path, dpi=90)
