@@ -19,6 +19,7 @@ import numpy as np
 from scipy.optimize import brentq
 
 from ..models.vehicle import mass_properties
+from ..orbit import flight_path_angle
 from ..results import Insertion, make_insertion
 from .sixdof_model import CHUNKS, N_BURN, N_IDEAL, NU, OUTPUTS, chunk_sizes
 
@@ -367,10 +368,8 @@ class FlightIntegration:
         series = {"time": times, "gimbal_pitch": deflection[0], "gimbal_yaw": deflection[1]}
         series.update({name: outputs[k] for k, name in enumerate(OUTPUTS)})
         r, v = x[0:3], x[3:6]
-        radius, speed = np.linalg.norm(r, axis=0), np.linalg.norm(v, axis=0)
-        series["inertial_speed"] = speed
-        series["flight_path_angle"] = np.degrees(np.arcsin(np.clip(np.sum(r * v, axis=0)
-                                                                   / (radius * speed), -1, 1)))
+        series["inertial_speed"] = np.linalg.norm(v, axis=0)
+        series["flight_path_angle"] = np.degrees(flight_path_angle(r, v))
         series["mass"] = x[6]
         for name in ("alpha", "gimbal_pitch_command", "gimbal_yaw_command", "attitude_error",
                      "pitch", "yaw", "gimbal_pitch", "gimbal_yaw"):

@@ -21,6 +21,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from ..mission.launch import as_flown
+from ..orbit import flight_path_angle
 from ..results import Insertion, make_insertion
 from ..simulate.autopilot import AttitudeHistory, as_history
 from ..simulate.sixdof import SixDofFlight, SixDofSettings, SixDofSimulator
@@ -216,8 +217,8 @@ def _series_of_history(problem: MissionProblem, history: AttitudeHistory) -> lis
         if phase.position is None:
             continue
         r, v = phase.position, phase.velocity
-        radius, speed = np.linalg.norm(r, axis=0), np.linalg.norm(v, axis=0)
+        speed = np.linalg.norm(v, axis=0)
         altitude = np.array([float(problem.earth.altitude(r[:, k])) for k in range(r.shape[1])])
         out.append({"time": phase.time, "altitude": altitude, "inertial_speed": speed,
-                    "flight_path_angle": np.degrees(np.arcsin(np.clip(np.sum(r * v, 0) / (radius * speed), -1, 1)))})
+                    "flight_path_angle": np.degrees(flight_path_angle(r, v))})
     return out
