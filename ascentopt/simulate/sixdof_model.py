@@ -32,8 +32,10 @@ every dispersed flight.
 
 from __future__ import annotations
 
+import contextlib
 import functools
 import math
+import os
 import shutil
 import tempfile
 from collections.abc import Iterator
@@ -351,8 +353,19 @@ def _compiled(function: ca.Function, name: str, symbols) -> ca.Function | None:
     except Exception:   # noqa: BLE001 - any compiler problem: keep the interpreter
         return None
     finally:
+        _remove_placeholders(directory)
         shutil.rmtree(directory, ignore_errors=True)
     return compiled
+
+
+def _remove_placeholders(directory: str) -> None:
+    """CasADi reserves the name of each source it generates with an empty file of that name in
+    the working directory (the source itself goes to ``directory``): remove those."""
+    for name in os.listdir(directory):
+        if name.endswith(".c"):
+            with contextlib.suppress(OSError):
+                if os.path.isfile(name) and os.path.getsize(name) == 0:
+                    os.remove(name)
 
 
 def _rk4_step(rhs: ca.Function, size: int) -> ca.Function:
