@@ -4,10 +4,7 @@
 
 from .campaign import MonteCarloResult, run_montecarlo
 from .dispersions import draw_inputs, perturbation_from_inputs
-from .plots import save_dispersion_plot, save_verification_plot
-from .reserve import propellant_needed, size_propellant_reserve
-from .samples import LOSS_OF_CONTROL_DEG
-from .verify import (
+from .nominal import (
     ALPHA_DYNAMIC_PRESSURE,
     VerificationReport,
     insertion_errors,
@@ -15,6 +12,9 @@ from .verify import (
     verify,
     within_tolerances,
 )
+from .plots import save_dispersion_plot, save_verification_plot
+from .reserve import propellant_needed, size_propellant_reserve
+from .samples import LOSS_OF_CONTROL_DEG
 
 __all__ = [
     "ALPHA_DYNAMIC_PRESSURE",

@@ -23,11 +23,11 @@ import numpy as np
 from ..simulate.autopilot import AttitudeHistory, as_history
 from ..simulate.sixdof import SixDofSettings
 from .dispersions import draw_inputs
+from .nominal import optimum_to_fly, tolerances_of
 from .plots import save_dispersion_plot
 from .runners import Progress, run_dask, run_local
 from .samples import Payload, fly_sample
 from .statistics import INSERTION_ERRORS, summarise
-from .verify import optimum_to_fly, tolerances_of
 
 if TYPE_CHECKING:
     from ..mission.problem import MissionProblem

@@ -12,7 +12,7 @@ from .statistics import INSERTION_ERRORS
 
 if TYPE_CHECKING:
     from .campaign import MonteCarloResult
-    from .verify import VerificationReport
+    from .nominal import VerificationReport
 
 __all__ = ["save_verification_plot", "save_dispersion_plot"]
 

@@ -19,7 +19,7 @@ from ..results import Insertion, make_insertion
 from ..simulate.autopilot import AttitudeHistory
 from ..simulate.sixdof import SixDofSettings, SixDofSimulator
 from .dispersions import perturbation_from_inputs
-from .verify import flight_peaks, insertion_errors, tolerances_of, within_tolerances
+from .nominal import flight_peaks, insertion_errors, tolerances_of, within_tolerances
 
 if TYPE_CHECKING:
     from ..mission.problem import MissionProblem
