@@ -18,6 +18,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .jsonio import jsonable, write_text_atomic
 from .transcription.base import Mesh
 
 #: ``format`` of the record :meth:`AscentResult.to_record` writes and ``from_record`` reads
@@ -322,7 +323,7 @@ class AscentResult:
         out = Path(directory)
         out.mkdir(parents=True, exist_ok=True)
         json_path = out / "result.json"
-        json_path.write_text(self.to_json())
+        write_text_atomic(json_path, self.to_json())
         if not self.success:          # no time series of a trajectory that was not found
             return [json_path]
         csv_path = out / "trajectory.csv"
@@ -376,26 +377,6 @@ def write_series_csv(path: Path, phases: list[PhaseResult]) -> None:
         for phase in phases:
             for i in range(len(phase.series["time"])):
                 writer.writerow([phase.name] + [f"{phase.series[n][i]:.10g}" for n in names])
-
-
-def jsonable(value):
-    """``value`` in JSON types: numpy arrays and tuples as lists, numpy scalars as Python numbers,
-    dict keys as strings, and a non-finite float (NaN, +-inf) as None -- JSON has no such numbers,
-    and ``null`` is what every JSON reader parses. The one sanitiser of every file ascentopt writes."""
-    if isinstance(value, dict):
-        return {str(k): jsonable(v) for k, v in value.items()}
-    if isinstance(value, (list, tuple)):
-        return [jsonable(v) for v in value]
-    if isinstance(value, np.ndarray):
-        return jsonable(value.tolist())
-    if isinstance(value, (bool, np.bool_)):
-        return bool(value)
-    if isinstance(value, (float, np.floating)):
-        v = float(value)
-        return v if math.isfinite(v) else None
-    if isinstance(value, np.integer):
-        return int(value)
-    return value
 
 
 def _plain(value):

@@ -18,6 +18,7 @@ from typing import TYPE_CHECKING
 import casadi as ca
 import numpy as np
 
+from ..constants import G0
 from ..dynamics.point_mass import N_STATES
 from ..mission.launch import launch_geometry, make_dynamics
 from ..results import AscentResult, ParameterSensitivity, PhaseResult, PhaseSolution, SolutionDuals, make_insertion
@@ -479,5 +480,5 @@ def _margins(problem, phases: list[PhaseResult]) -> dict[str, float]:
     if limits.max_q_alpha:
         out["q_alpha_limit_kPa_deg"] = limits.max_q_alpha / 1e3 * 180 / math.pi
     if limits.max_axial_acceleration:
-        out["axial_acceleration_limit_g"] = limits.max_axial_acceleration / 9.80665
+        out["axial_acceleration_limit_g"] = limits.max_axial_acceleration / G0
     return out

@@ -61,9 +61,9 @@ import casadi as ca
 import numpy as np
 from scipy.interpolate import CubicHermiteSpline, CubicSpline, PchipInterpolator
 
+from ..jsonio import write_json
 from ..orbit import specific_energy
-from ..quaternions import (quaternion_conjugate, quaternion_from_euler, quaternion_multiply,
-                           quaternion_rate)
+from ..quaternions import quaternion_conjugate, quaternion_from_euler, quaternion_multiply, quaternion_rate
 
 __all__ = [
     "AttitudeHistory", "HistoryPhase", "AutopilotDesign", "GuidanceDesign", "EnergyCutoff",
@@ -201,7 +201,7 @@ class AttitudeHistory:
 
     def write_json(self, path) -> Path:
         path = Path(path)
-        path.write_text(json.dumps(self.to_dict()))
+        write_json(path, self.to_dict(), indent=None)
         return path
 
     @classmethod

@@ -8,7 +8,6 @@ thrust-to-weight, a reachable inclination) is checked here, and a variant that f
 
 from __future__ import annotations
 
-import json
 import math
 import time
 from dataclasses import dataclass, replace
@@ -19,6 +18,7 @@ import numpy as np
 
 from ..constants import G0
 from ..errors import ProblemError
+from ..jsonio import write_json
 from ..optimal.ipopt import IpoptOptions, is_converged
 
 if TYPE_CHECKING:
@@ -195,21 +195,6 @@ def markdown_table(header: list[str], rows: Iterable[list], formats: list[str] |
     return lines
 
 
-def _jsonable(value):
-    if isinstance(value, dict):
-        return {str(k): _jsonable(v) for k, v in value.items()}
-    if isinstance(value, (list, tuple)):
-        return [_jsonable(v) for v in value]
-    if isinstance(value, np.ndarray):
-        return _jsonable(value.tolist())
-    if isinstance(value, (np.floating, float)):
-        v = float(value)
-        return v if math.isfinite(v) else None
-    if isinstance(value, np.integer):
-        return int(value)
-    return value
-
-
 def write_outputs(directory, stem: str, data: dict, markdown: str, figure_factory: Callable) -> list[Path]:
     """Write ``stem``.json, ``stem``.md and ``stem``.png (``figure_factory()``, a matplotlib Figure)
     into ``directory``."""
@@ -217,15 +202,10 @@ def write_outputs(directory, stem: str, data: dict, markdown: str, figure_factor
     out = Path(directory)
     out.mkdir(parents=True, exist_ok=True)
     paths = [out / f"{stem}.json", out / f"{stem}.md", out / f"{stem}.png"]
-    paths[0].write_text(json.dumps(_jsonable(data), indent=2))
+    write_json(paths[0], data)
     paths[1].write_text(markdown)
     save_figure(figure_factory(), paths[2], dpi=90)
     return paths
-
-
-def jsonable(value):
-    """``value`` with numpy numbers and arrays turned into JSON types (non-finite floats: None)."""
-    return _jsonable(value)
 
 
 def reframe_guess(guess, source_problem, target_problem):

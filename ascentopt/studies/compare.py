@@ -11,7 +11,6 @@ q-alpha, axial g and alpha, and the insertion error against the target.
 
 from __future__ import annotations
 
-import json
 import math
 from dataclasses import dataclass, field, replace
 from pathlib import Path
@@ -20,6 +19,7 @@ import numpy as np
 
 from ..engineering.loss_budget import delta_v_budget
 from ..errors import ProblemError
+from ..jsonio import write_json
 
 #: time series overlaid in the comparison figure: (name, factor, label)
 PANELS = (("altitude", 1e-3, "altitude [km]"), ("inertial_speed", 1.0, "inertial speed [m/s]"),
@@ -93,7 +93,7 @@ class Comparison:
     def write(self, directory) -> list[Path]:
         out = Path(directory)
         out.mkdir(parents=True, exist_ok=True)
-        (out / "compare.json").write_text(json.dumps(self.to_dict(), indent=2))
+        write_json(out / "compare.json", self.to_dict())
         (out / "compare.md").write_text(self.to_markdown())
         from ..plotting import save_figure
         save_figure(comparison_figure(self), out / "compare.png", dpi=90)

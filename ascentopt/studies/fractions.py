@@ -30,8 +30,16 @@ from dataclasses import dataclass, field, replace
 
 from ..constants import G0
 from ..errors import ProblemError
-from .common import (check_liftoff, guess_of, markdown_table, propellant_margin, sized_stage,
-                     solve_warm, with_element, write_outputs)
+from .common import (
+    check_liftoff,
+    guess_of,
+    markdown_table,
+    propellant_margin,
+    sized_stage,
+    solve_warm,
+    with_element,
+    write_outputs,
+)
 
 #: Table 5.2: fraction -> stack masses at ignition (stage 1, 2, 3 with payload), kg
 TABLE_5_2 = {0.85: (15000.0, 4000.0, 600.0), 0.80: (42000.0, 9000.0, 600.0), 0.75: (80000.0, 20000.0, 600.0)}

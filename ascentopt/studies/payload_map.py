@@ -39,7 +39,8 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import ProblemError
-from .common import circular_target, jsonable, markdown_table, write_outputs
+from ..jsonio import jsonable
+from .common import circular_target, markdown_table, write_outputs
 
 CHECKPOINT = "payload_map.jsonl"
 WARM_STARTS = "warm_starts"

@@ -27,8 +27,17 @@ import time
 from dataclasses import dataclass, field, replace
 
 from ..errors import ProblemError
-from .common import (Solved, check_liftoff, guess_of, markdown_table, meshes_of, sized_stage,
-                     solve_warm, with_element, write_outputs)
+from .common import (
+    Solved,
+    check_liftoff,
+    guess_of,
+    markdown_table,
+    meshes_of,
+    sized_stage,
+    solve_warm,
+    with_element,
+    write_outputs,
+)
 
 #: the search mesh meets the mission's mesh tolerances divided by this at the best grid point
 SEARCH_MESH_FACTOR = 10.0

@@ -9,8 +9,6 @@ sample keeps its inputs and outcome (:mod:`.samples`); the result adds summary s
 from __future__ import annotations
 
 import hashlib
-import json
-import math
 import os
 import pickle
 import time
@@ -20,6 +18,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from ..jsonio import write_json
 from ..simulate.autopilot import AttitudeHistory, as_history
 from ..simulate.sixdof import SixDofSettings
 from .dispersions import draw_inputs
@@ -105,7 +104,7 @@ class MonteCarloResult:
         out = Path(out_dir)
         out.mkdir(parents=True, exist_ok=True)
         path = out / "montecarlo.json"
-        path.write_text(json.dumps(_jsonable(self.to_dict()), indent=1))
+        write_json(path, self.to_dict(), indent=1)
         return [path, save_dispersion_plot(self, out / "montecarlo.png")]
 
 
@@ -158,14 +157,3 @@ def run_montecarlo(problem: MissionProblem, result: AscentResult | None = None, 
                             propellant_reserve_kg=problem.propellant_reserve)
 
 
-def _jsonable(value):
-    """``value`` with numpy scalars as Python numbers and non-finite Python floats as None."""
-    if isinstance(value, dict):
-        return {k: _jsonable(v) for k, v in value.items()}
-    if isinstance(value, (list, tuple)):
-        return [_jsonable(v) for v in value]
-    if isinstance(value, (np.floating, np.integer)):
-        return value.item()
-    if isinstance(value, float) and not math.isfinite(value):
-        return None
-    return value

@@ -11,7 +11,6 @@ gimbal deflection and command) and ``passed``: every insertion error within the 
 
 from __future__ import annotations
 
-import json
 import math
 import time
 from dataclasses import dataclass, field
@@ -20,6 +19,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from ..jsonio import write_json
 from ..mission.launch import as_flown
 from ..orbit import flight_path_angle
 from ..results import Insertion, make_insertion
@@ -139,7 +139,7 @@ class VerificationReport:
         out = Path(out_dir)
         out.mkdir(parents=True, exist_ok=True)
         paths = [out / "verification.json"]
-        paths[0].write_text(json.dumps(self.to_dict(), indent=2))
+        write_json(paths[0], self.to_dict())
         if self.history is not None:
             paths.append(self.history.write_json(out / "attitude_history.json"))
         if self.flight is not None:

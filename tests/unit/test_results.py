@@ -11,7 +11,8 @@ import numpy as np
 import pytest
 
 import ascentopt
-from ascentopt.results import AscentResult, ParameterSensitivity, PhaseSolution, SolutionDuals, jsonable
+from ascentopt.jsonio import jsonable
+from ascentopt.results import AscentResult, ParameterSensitivity, PhaseSolution, SolutionDuals
 from ascentopt.trajectory import trajectory_guess
 
 PROBLEMS = Path(__file__).resolve().parents[2] / "problems"
