@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from ..engineering.warm_start import WARM_STARTS, warm_start_guess
+from ..transcription import TRANSCRIPTIONS
 from ._args import load_problem, positive_int
 
 
@@ -78,7 +79,7 @@ def add_parsers(sub) -> None:
     solve = sub.add_parser("solve", help="find the optimal ascent (direct collocation + Ipopt)")
     solve.add_argument("problem", help="mission file (TOML)")
     solve.add_argument("--out", help="directory for result.json, trajectory.csv and plots")
-    solve.add_argument("--transcription", choices=("hermite-simpson", "radau"),
+    solve.add_argument("--transcription", choices=tuple(TRANSCRIPTIONS),
                        help="override the mission's [solver] transcription")
     solve.add_argument("--intervals", type=positive_int, help="mesh intervals per phase (initial mesh)")
     solve.add_argument("--no-refine", action="store_true", help="skip mesh refinement")

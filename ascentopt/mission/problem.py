@@ -21,11 +21,11 @@ from ..models.atmosphere import US76_SEA_LEVEL_PRESSURE, make_atmosphere
 from ..models.earth import EARTH_MODELS, Earth
 from ..models.propulsion import Engine
 from ..models.vehicle import Jettisonable, PropulsiveElement, Vehicle
+from ..transcription import TRANSCRIPTIONS
 from ._reader import Table, format_quantity
 
 TARGET_KINDS = ("circular", "apsides", "elements")
 OBJECTIVES = ("max-payload", "max-final-mass", "min-propellant", "min-time")
-TRANSCRIPTIONS = ("hermite-simpson", "radau")
 ATMOSPHERES = ("us76", "exponential", "none")
 AERO_MODELS = ("table", "constant-drag", "none")
 

@@ -81,6 +81,11 @@ class Mesh:
 class Transcription(ABC):
     name: str = ""
 
+    @classmethod
+    def from_settings(cls, degree: int = 3) -> "Transcription":
+        """An instance for the mission's ``[solver]`` settings (``radau_degree`` is ``degree``)."""
+        return cls()
+
     @abstractmethod
     def points(self, mesh: Mesh) -> np.ndarray:
         """Normalised times of the state/control points, first 0 and last 1."""

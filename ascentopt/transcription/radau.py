@@ -51,6 +51,10 @@ class LegendreGaussRadau(Transcription):
             raise ValueError(f"Radau degree must be between 1 and 9, got {degree}")
         self.degree = degree
 
+    @classmethod
+    def from_settings(cls, degree: int = 3) -> "LegendreGaussRadau":
+        return cls(degree)
+
     def points(self, mesh: Mesh) -> np.ndarray:
         c, _, _ = _radau_tables(self.degree)
         b = np.asarray(mesh.boundaries)

@@ -32,11 +32,11 @@ from ascentopt.mission.problem import (
     ATMOSPHERES,
     OBJECTIVES,
     TARGET_KINDS,
-    TRANSCRIPTIONS,
     MissionProblem,
 )
 from ascentopt.mission.summary import summarize
 from ascentopt.models.earth import EARTH_MODELS
+from ascentopt.transcription import TRANSCRIPTIONS
 
 REPO = Path(__file__).resolve().parents[2]
 MISSIONS = sorted((REPO / "problems").glob("*.toml"))
@@ -53,7 +53,7 @@ CHOICES = {
     ("vehicle", "aerodynamics", "model"): AERO_MODELS,
     ("target", "kind"): TARGET_KINDS,
     ("objective", "kind"): OBJECTIVES,
-    ("solver", "transcription"): TRANSCRIPTIONS,
+    ("solver", "transcription"): tuple(TRANSCRIPTIONS),
     ("launch_site", "liftoff_attitude"): ("vertical", "free"),
     ("phases", "kind"): ("burn", "coast"),
 }
