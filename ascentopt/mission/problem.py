@@ -18,7 +18,7 @@ from .. import constants
 from ..errors import ModelError, ProblemError
 from ..models.aero import make_aero
 from ..models.atmosphere import US76_SEA_LEVEL_PRESSURE, make_atmosphere
-from ..models.earth import EARTH_MODELS, Earth
+from ..models.earth import EARTH_MODELS, Earth, rotating_models
 from ..models.propulsion import Engine
 from ..models.vehicle import Jettisonable, PropulsiveElement, Vehicle
 from ..transcription import TRANSCRIPTIONS
@@ -292,7 +292,7 @@ def _build_problem(root: Table, source_file: str | None) -> MissionProblem:
     description = root.string("description", default="")
     earth, atmosphere, atmosphere_kind = _read_environment(root.table("environment"))
     site = _read_launch_site(root.table("launch_site"))
-    if earth.model == "flat":
+    if earth.model_spec.uniform_gravity:   # its vertical is the launch site's
         up = earth.local_up(site.latitude, site.longitude)
         earth = earth.with_flat_reference([float(u) for u in up.full().ravel()])
     vehicle, reserve_keys = _read_vehicle(root.table("vehicle"), source_file)
@@ -320,29 +320,29 @@ def _build_problem(root: Table, source_file: str | None) -> MissionProblem:
 
 def _read_environment(env: Table) -> tuple[Earth, Any, str]:
     model = env.string("earth", default="spherical-rotating", choices=EARTH_MODELS)
-    rotating = model in ("spherical-rotating", "oblate")
-    defaults = Earth.wgs84() if model == "oblate" else Earth()
+    spec = EARTH_MODELS[model]
+    defaults = Earth()
     # lower bound: well below any planet's (the Moon has 4.9e12), far above what underflows
     mu = env.quantity("mu", "gravitational_parameter", default=defaults.mu, minimum=1e6)
     # upper bound 1e8 m (above Jupiter's 7.1e7 m): keeps r^2, a^3 of targets finite in doubles
     radius = env.quantity("radius", "length", default=defaults.radius, minimum=1e3, maximum=1e8)
-    if rotating:
+    if spec.rotates:
         rotation = env.quantity("rotation_rate", "angular_rate", default=defaults.rotation_rate, minimum=0.0)
     else:
         rotation = 0.0
         if env.has_quantity("rotation_rate", "angular_rate"):
+            use = " or ".join(f'"{name}"' for name in rotating_models())
             raise ProblemError(env.quantity_key("rotation_rate", "angular_rate")[0],
-                               f'earth "{model}" does not rotate; use "spherical-rotating" or "oblate"')
+                               f'earth "{model}" does not rotate; use {use}')
     j2 = 0.0
-    if model != "flat":
-        j2 = env.quantity("j2", "dimensionless", default=defaults.j2 if model == "oblate" else 0.0,
-                          minimum=0.0, maximum=0.01)
+    if not spec.uniform_gravity:
+        j2 = env.quantity("j2", "dimensionless", default=spec.default_j2, minimum=0.0, maximum=0.01)
     flattening = 0.0
-    if model == "oblate":
-        flattening = env.quantity("flattening", "dimensionless", default=constants.WGS84_FLATTENING,
+    if spec.ellipsoid:
+        flattening = env.quantity("flattening", "dimensionless", default=spec.default_flattening,
                                   minimum=0.0, maximum=0.05)
     gravity = constants.G0
-    if model == "flat":
+    if spec.uniform_gravity:
         gravity = env.quantity("surface_gravity", "acceleration", default=constants.G0, positive=True)
     earth = Earth(model, mu, radius, rotation, j2, flattening, gravity)
 

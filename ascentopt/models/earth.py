@@ -4,7 +4,7 @@ Frames: ECI has x toward the prime meridian at t = 0 and z toward the north pole
 the Earth-fixed frame turns about z at ``rotation_rate``. At t = 0 the two coincide, so a launch
 state computed at t = 0 is the same in both.
 
-Four models (``Earth.model``):
+The models (``Earth.model``) are the entries of :data:`EARTH_MODELS`:
 
 - ``flat``: uniform gravity ``surface_gravity`` along the launch site's local vertical, no rotation,
   altitude measured along that vertical (textbook cases);
@@ -34,7 +34,43 @@ from ..constants import (
 from ..errors import ModelError
 from ..symbolic import as_casadi
 
-EARTH_MODELS = ("flat", "spherical", "spherical-rotating", "oblate")
+
+
+@dataclass(frozen=True)
+class EarthModel:
+    """What one Earth model is: the mission loader reads its keys, and :class:`Earth` computes,
+    from these flags. A new model is one entry of :data:`EARTH_MODELS`."""
+
+    name: str
+    #: turns at ``rotation_rate`` (else the rotation rate must be 0)
+    rotates: bool
+    #: gravity ``surface_gravity`` along the launch site's vertical, altitude along it; no J2
+    uniform_gravity: bool = False
+    #: a flattened body: geodetic latitude and altitude (else a sphere, flattening 0)
+    ellipsoid: bool = False
+    #: J2 and flattening when the mission file gives none
+    default_j2: float = 0.0
+    default_flattening: float = 0.0
+
+
+#: name (``[environment] earth``) -> model
+EARTH_MODELS: dict[str, EarthModel] = {model.name: model for model in (
+    EarthModel("flat", rotates=False, uniform_gravity=True),
+    EarthModel("spherical", rotates=False),
+    EarthModel("spherical-rotating", rotates=True),
+    EarthModel("oblate", rotates=True, ellipsoid=True, default_j2=WGS84_J2,
+               default_flattening=WGS84_FLATTENING),
+)}
+
+
+def rotating_models() -> tuple[str, ...]:
+    """Names of the models that turn, for messages."""
+    return tuple(name for name, model in EARTH_MODELS.items() if model.rotates)
+
+
+def ellipsoid_models() -> tuple[str, ...]:
+    """Names of the models with a flattening, for messages."""
+    return tuple(name for name, model in EARTH_MODELS.items() if model.ellipsoid)
 
 #: Fixed-point iterations of the geodetic-latitude solution; 4 gives < 1 mm below 1000 km
 #: (each iteration gains about three orders of magnitude at e^2 = 0.0067).
@@ -63,10 +99,18 @@ class Earth:
                 raise ModelError(f"earth {name} must be positive, got {getattr(self, name)}")
         if self.rotation_rate < 0 or self.j2 < 0 or not 0 <= self.flattening < 0.1:
             raise ModelError("earth rotation_rate and j2 must be >= 0 and flattening in [0, 0.1)")
-        if self.model in ("flat", "spherical") and self.rotation_rate != 0:
-            raise ModelError(f"earth model \"{self.model}\" does not rotate; use \"spherical-rotating\"")
-        if self.model != "oblate" and self.flattening != 0:
-            raise ModelError("only the \"oblate\" earth model has a flattening")
+        spec = self.model_spec
+        if not spec.rotates and self.rotation_rate != 0:
+            use = " or ".join(f'"{name}"' for name in rotating_models())
+            raise ModelError(f"earth model \"{self.model}\" does not rotate; use {use}")
+        if not spec.ellipsoid and self.flattening != 0:
+            only = " or ".join(f'"{name}"' for name in ellipsoid_models())
+            raise ModelError(f"only the {only} earth model has a flattening")
+
+    @property
+    def model_spec(self) -> EarthModel:
+        """The registry entry of ``model``."""
+        return EARTH_MODELS[self.model]
 
     # -- constructors ---------------------------------------------------------------------
     @classmethod
@@ -104,7 +148,7 @@ class Earth:
         The flat model returns ``-surface_gravity * flat_up``.
         """
         r = as_casadi(position, 3)
-        if self.model == "flat":
+        if self.model_spec.uniform_gravity:
             return -self.surface_gravity * ca.DM(self.flat_up) + 0 * r
         r2 = ca.dot(r, r)
         rn = ca.sqrt(r2)
@@ -125,9 +169,9 @@ class Earth:
         """Height above the surface (m): geodetic for "oblate", radial for spheres,
         along the launch vertical for "flat". ``position`` in ECI or Earth-fixed (same result)."""
         r = as_casadi(position, 3)
-        if self.model == "flat":
+        if self.model_spec.uniform_gravity:
             return ca.dot(r, ca.DM(self.flat_up)) - self.radius
-        if self.model == "oblate":
+        if self.model_spec.ellipsoid:
             return self.geodetic_from_ecef(r)[2]
         return ca.norm_2(r) - self.radius
 
@@ -183,7 +227,7 @@ class Earth:
 
     def surface_gravity_at(self, latitude: float) -> float:
         """Magnitude of gravity (no centrifugal term) at the surface, for thrust-to-weight."""
-        if self.model == "flat":
+        if self.model_spec.uniform_gravity:
             return self.surface_gravity
         r = self.ecef_from_geodetic(latitude, 0.0, 0.0)
         return float(ca.norm_2(self.gravity(r)))

@@ -264,7 +264,7 @@ def test_orbit_period_and_circular_speed():
 # -- validation -----------------------------------------------------------------------------------
 
 def test_model_names():
-    assert EARTH_MODELS == ("flat", "spherical", "spherical-rotating", "oblate")
+    assert tuple(EARTH_MODELS) == ("flat", "spherical", "spherical-rotating", "oblate")
     with pytest.raises(ModelError,
                        match=r'earth model "moon" is not one of flat, spherical, spherical-rotating, oblate'):
         Earth("moon")

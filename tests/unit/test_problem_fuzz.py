@@ -48,7 +48,7 @@ BAD_VALUES = ("a string", "", True, False, [1.0, 2.0], ["x"], [], {"a": 1.0}, {}
 
 #: valid values of the string keys that select a model or a kind (the loader's choice lists)
 CHOICES = {
-    ("environment", "earth"): EARTH_MODELS,
+    ("environment", "earth"): tuple(EARTH_MODELS),
     ("environment", "atmosphere"): ATMOSPHERES,
     ("vehicle", "aerodynamics", "model"): AERO_MODELS,
     ("target", "kind"): TARGET_KINDS,
