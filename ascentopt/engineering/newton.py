@@ -44,6 +44,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..mission.targets import TARGET_KINDS
 from ..orbit import launch_azimuth, launch_azimuth_rotating
 from ..simulate.forward import FlightModel, simulate
 from .newton_law import (NewtonSteering, ProgramLayout, ProgramSettings, TrajectoryAborted, VerticalLaw,
@@ -100,7 +101,7 @@ def forward_difference_jacobian(func, x, f0, steps) -> np.ndarray:
 def targets_perigee_direction(problem) -> bool:
     """Whether the design also targets the argument of perigee (see the module docstring)."""
     target = problem.target
-    return (target.kind == "elements" and target.argument_of_perigee is not None
+    return (TARGET_KINDS[target.kind].orients_orbit and target.argument_of_perigee is not None
             and target.eccentricity >= ARGP_MIN_ECCENTRICITY and target.insertion_radius is None
             and target.flight_path_angle is None)
 

@@ -23,8 +23,8 @@ from ..models.propulsion import Engine
 from ..models.vehicle import Jettisonable, PropulsiveElement, Vehicle
 from ..transcription import TRANSCRIPTIONS
 from ._reader import Table, format_quantity
+from .targets import TARGET_KINDS, Target
 
-TARGET_KINDS = ("circular", "apsides", "elements")
 OBJECTIVES = ("max-payload", "max-final-mass", "min-propellant", "min-time")
 ATMOSPHERES = ("us76", "exponential", "none")
 AERO_MODELS = ("table", "constant-drag", "none")
@@ -66,28 +66,6 @@ class Phase:
     @property
     def fixed(self) -> bool:
         return self.duration is not None
-
-
-@dataclass(frozen=True)
-class Target:
-    """Insertion target. Radii in m, angles in rad; ``None`` means free."""
-
-    kind: str
-    perigee_radius: float
-    apogee_radius: float
-    inclination: float | None = None
-    raan: float | None = None
-    argument_of_perigee: float | None = None
-    flight_path_angle: float | None = None   # at insertion
-    insertion_radius: float | None = None    # e.g. perigee injection
-
-    @property
-    def semi_major_axis(self) -> float:
-        return 0.5 * (self.perigee_radius + self.apogee_radius)
-
-    @property
-    def eccentricity(self) -> float:
-        return (self.apogee_radius - self.perigee_radius) / (self.apogee_radius + self.perigee_radius)
 
 
 @dataclass(frozen=True)
@@ -590,51 +568,7 @@ def _check_reserves(vehicle: Vehicle, phases: tuple[Phase, ...], keys: dict[str,
 
 def _read_target(t: Table, earth: Earth, site: LaunchSite) -> Target:
     kind = t.string("kind", choices=TARGET_KINDS)
-    radius = earth.radius
-    inclination = t.quantity("inclination", "angle", default=None, minimum=0.0, maximum=math.pi)
-    if kind == "circular":
-        altitude = t.quantity("altitude", "length", minimum=80e3, maximum=1e8)
-        perigee = apogee = radius + altitude
-    elif kind == "apsides":
-        perigee = radius + t.quantity("perigee_altitude", "length", minimum=80e3, maximum=1e8)
-        apogee = radius + t.quantity("apogee_altitude", "length", minimum=80e3, maximum=1e9)
-        if perigee > apogee:
-            raise ProblemError(t.quantity_key("perigee_altitude", "length")[0],
-                               "perigee altitude exceeds the apogee altitude")
-    else:
-        a = t.quantity("semi_major_axis", "length", positive=True, maximum=1e9)  # as apogee altitude
-        e = t.quantity("eccentricity", "dimensionless", minimum=0.0, maximum=0.99)
-        perigee, apogee = a * (1 - e), a * (1 + e)
-        if perigee < radius + 80e3:
-            raise ProblemError(t.quantity_key("semi_major_axis", "length")[0],
-                               f"perigee altitude a(1-e) - R = {(perigee - radius) / 1e3:.1f} km is below 80 km")
-        if inclination is None:
-            raise ProblemError(t.child_path("inclination_deg"), 'is required for kind = "elements"')
-    raan = t.quantity("raan", "angle", default=None, minimum=-2 * math.pi, maximum=2 * math.pi)
-    argp = t.quantity("argument_of_perigee", "angle", default=None, minimum=-2 * math.pi, maximum=2 * math.pi)
-    if kind != "elements" and (raan is not None or argp is not None):
-        raise ProblemError(t.quantity_key("raan" if raan is not None else "argument_of_perigee", "angle")[0],
-                           'RAAN and argument of perigee are targeted only with kind = "elements"')
-    if kind == "elements" and (raan is None or argp is None):
-        raise ProblemError(t.child_path("raan_deg" if raan is None else "argument_of_perigee_deg"),
-                           'is required for kind = "elements"')
-    if kind == "elements" and perigee == apogee and argp is not None:
-        pass  # argument of perigee of a circular orbit is meaningless but harmless as a target
-    fpa = t.quantity("flight_path_angle", "angle", default=None, minimum=-math.pi / 2, maximum=math.pi / 2)
-    insertion_altitude = t.quantity("insertion_altitude", "length", default=None, minimum=80e3)
-    insertion_radius = None if insertion_altitude is None else radius + insertion_altitude
-    if insertion_radius is not None and not perigee * (1 - 1e-12) <= insertion_radius <= apogee * (1 + 1e-12):
-        raise ProblemError(t.quantity_key("insertion_altitude", "length")[0],
-                           "must lie between the perigee and apogee altitudes")
-    if inclination is not None:
-        reachable = abs(site.latitude)
-        if inclination < reachable - 1e-9 or inclination > math.pi - reachable + 1e-9:
-            raise ProblemError(t.quantity_key("inclination", "angle")[0],
-                               f"{math.degrees(inclination):g} deg cannot be reached by a direct ascent "
-                               f"from latitude {math.degrees(site.latitude):g} deg (needs "
-                               f"{math.degrees(reachable):g} to {180 - math.degrees(reachable):g} deg)")
-    t.finish()
-    return Target(kind, perigee, apogee, inclination, raan, argp, fpa, insertion_radius)
+    return TARGET_KINDS[kind].read(t, earth, site)
 
 
 def _read_objective(t: Table) -> str:

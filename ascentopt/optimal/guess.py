@@ -18,8 +18,8 @@ import math
 import numpy as np
 
 from ..frames import pitch_yaw_from_body_axes
+from ..mission.targets import TARGET_KINDS
 from ..trajectory import PhaseTrajectory, TrajectoryGuess
-from ..orbit import OrbitalElements, state_from_elements
 
 #: share of a free coast's range [min, max] used as its guessed duration
 _COAST_GUESS_SHARE = 0.25
@@ -43,24 +43,9 @@ def _unit(v):
 
 def _insertion_state(problem, r0, downrange_dir, arc: float, plane_normal):
     """A state on the target orbit about ``arc`` radians downrange of the site."""
-    mu = problem.earth.mu
     target = problem.target
-    if target.kind == "elements":
-        e = OrbitalElements(target.semi_major_axis, target.eccentricity, target.inclination,
-                            target.raan, target.argument_of_perigee, 0.0)
-        # argument of latitude of the site projected into the target plane
-        node = np.array([math.cos(target.raan), math.sin(target.raan), 0.0])
-        in_plane = np.cross(plane_normal, node)
-        site_u = math.atan2(np.dot(r0, in_plane), np.dot(r0, node))
-        nu = site_u + arc - target.argument_of_perigee
-        r, v = state_from_elements(OrbitalElements(e.semi_major_axis, e.eccentricity, e.inclination,
-                                                   e.raan, e.argument_of_perigee, nu), mu)
-        return np.asarray(r, float).ravel(), np.asarray(v, float).ravel()
-    radius = target.insertion_radius or target.perigee_radius
-    direction = math.cos(arc) * _unit(r0) + math.sin(arc) * downrange_dir
-    along = np.cross(plane_normal, direction)
-    speed = math.sqrt(mu * (2 / radius - 1 / target.semi_major_axis))
-    return radius * direction, speed * along
+    return TARGET_KINDS[target.kind].insertion_state(target, problem.earth.mu, r0, downrange_dir, arc,
+                                                     plane_normal)
 
 
 def default_guess(problem, launch_state, launch_frame, samples_per_phase: int = 41) -> TrajectoryGuess:

@@ -29,7 +29,7 @@ import numpy as np
 
 from ..dynamics.point_mass import N_CONTROLS, N_STATES, PointMassDynamics, Propulsion
 from ..mission.launch import phase_propulsion
-from ..orbit import apsides_residuals, circular_orbit_residuals, orbit_target_residuals
+from ..mission.targets import TARGET_KINDS
 from ..transcription import Mesh, Transcription
 from .derivatives import PointCall
 from .point import point_function, point_settings
@@ -343,7 +343,8 @@ def build_nlp(problem, dynamics: PointMassDynamics, transcription: Transcription
 
     # -- insertion -----------------------------------------------------------------------------
     last = blocks[-1].states
-    for label, expr in _target_residuals(problem, units, last[0:3, -1], last[3:6, -1]):
+    target = problem.target
+    for label, expr in TARGET_KINDS[target.kind].residuals(target, last[0:3, -1], last[3:6, -1], L):
         G.add(label, expr)
     # flight-performance reserve (mission key propellant_reserve_kg): the plan burns at most the
     # load less the reserve; none by default, and then no row is added
@@ -378,57 +379,6 @@ def build_nlp(problem, dynamics: PointMassDynamics, transcription: Transcription
                       nlp.offsets[f"states[{p}]"][0], nlp.offsets[f"controls[{p}]"][0], n)
             for p, phase_settings, values, n in calls]
     return nlp
-
-
-def _target_residuals(problem, units: CanonicalUnits, r, v):
-    """(label, residual) pairs of the insertion conditions, canonical units (mu = 1)."""
-    target = problem.target
-    L = units.length
-    out = []
-    if target.kind == "circular":
-        res = circular_orbit_residuals(r, v, 1.0, target.perigee_radius / L, target.inclination)
-        names = ["insertion radius", "insertion speed (circular)", "insertion flight-path angle (circular)"]
-        if target.inclination is not None:
-            names.append("orbit inclination")
-        out += [(n, res[i]) for i, n in enumerate(names)]
-    elif target.kind == "apsides" and _at_an_apsis(target):
-        # injection at perigee (or apogee): radius, vis-viva speed and zero flight-path angle.
-        # (Energy and |h| with r = r_p would be rank-deficient: r has its minimum there.)
-        radius = target.insertion_radius / L
-        speed = math.sqrt(2.0 / radius - 1.0 / (target.semi_major_axis / L))
-        out += [("insertion radius (apsis)", ca.norm_2(r) / radius - 1),
-                ("insertion speed (apsis)", ca.norm_2(v) / speed - 1),
-                ("insertion flight-path angle (apsis)", ca.dot(r, v) / (radius * speed))]
-        if target.inclination is not None:
-            h = ca.cross(r, v)
-            out.append(("orbit inclination", h[2] / ca.norm_2(h) - math.cos(target.inclination)))
-        return out
-    elif target.kind == "apsides":
-        res = apsides_residuals(r, v, 1.0, target.perigee_radius / L, target.apogee_radius / L,
-                                target.inclination)
-        names = ["orbit energy (apsides)", "orbit angular momentum (apsides)"]
-        if target.inclination is not None:
-            names.append("orbit inclination")
-        out += [(n, res[i]) for i, n in enumerate(names)]
-    else:
-        res = orbit_target_residuals(r, v, 1.0, target.semi_major_axis / L, target.eccentricity,
-                                     target.inclination, target.raan, target.argument_of_perigee)
-        names = ["orbit plane (angular momentum x)", "orbit plane (angular momentum y)",
-                 "orbit angular momentum (z)", "eccentricity / perigee direction (P)",
-                 "eccentricity / perigee direction (Q)"]
-        out += [(n, res[i]) for i, n in enumerate(names)]
-    if target.insertion_radius is not None:
-        out.append(("insertion altitude", ca.norm_2(r) / (target.insertion_radius / L) - 1))
-    if target.flight_path_angle is not None and target.kind != "circular":
-        out.append(("insertion flight-path angle",
-                    ca.dot(r, v) / (ca.norm_2(r) * ca.norm_2(v)) - math.sin(target.flight_path_angle)))
-    return out
-
-
-def _at_an_apsis(target) -> bool:
-    radius = target.insertion_radius
-    return radius is not None and any(abs(radius - apsis) <= 1e-9 * apsis
-                                      for apsis in (target.perigee_radius, target.apogee_radius))
 
 
 def _add_path_constraints(G: _Constraints, problem, propulsion, units, phase, named, p):

@@ -31,10 +31,10 @@ from ascentopt.mission.problem import (
     AERO_MODELS,
     ATMOSPHERES,
     OBJECTIVES,
-    TARGET_KINDS,
     MissionProblem,
 )
 from ascentopt.mission.summary import summarize
+from ascentopt.mission.targets import TARGET_KINDS
 from ascentopt.models.earth import EARTH_MODELS
 from ascentopt.transcription import TRANSCRIPTIONS
 
@@ -51,7 +51,7 @@ CHOICES = {
     ("environment", "earth"): tuple(EARTH_MODELS),
     ("environment", "atmosphere"): ATMOSPHERES,
     ("vehicle", "aerodynamics", "model"): AERO_MODELS,
-    ("target", "kind"): TARGET_KINDS,
+    ("target", "kind"): tuple(TARGET_KINDS),
     ("objective", "kind"): OBJECTIVES,
     ("solver", "transcription"): tuple(TRANSCRIPTIONS),
     ("launch_site", "liftoff_attitude"): ("vertical", "free"),

@@ -1,0 +1,262 @@
+"""Target kinds: how a ``[target]`` table is read, and which insertion conditions it sets.
+
+A mission's target is a :class:`Target` (the orbit in SI, whatever its kind). Its ``kind`` names an
+entry of :data:`TARGET_KINDS`, a :class:`TargetKind` that knows
+
+- its own keys of the ``[target]`` table and their rules (:meth:`TargetKind.read_orbit`; the keys
+  every kind shares, such as ``inclination`` and ``insertion_altitude``, are read by
+  :meth:`TargetKind.read`);
+- the insertion conditions it imposes in the NLP (:meth:`TargetKind.residuals`, canonical units,
+  CasADi expressions of the final position and velocity, from :mod:`ascentopt.orbit`);
+- a state on the target orbit for the default initial guess (:meth:`TargetKind.insertion_state`).
+
+A new kind is one subclass and one entry of :data:`TARGET_KINDS` (README, "Architecture notes").
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, ClassVar
+
+import casadi as ca
+import numpy as np
+
+from ..errors import ProblemError
+from ..orbit import (
+    OrbitalElements,
+    apsides_residuals,
+    circular_orbit_residuals,
+    orbit_target_residuals,
+    state_from_elements,
+)
+
+if TYPE_CHECKING:
+    from ..models.earth import Earth
+    from ._reader import Table
+    from .problem import LaunchSite
+
+#: lowest perigee (and insertion) altitude a target may have, m
+MIN_PERIGEE_ALTITUDE = 80e3
+
+#: one insertion condition: (label in mission terms, residual that vanishes on the target)
+Residual = tuple[str, object]
+
+
+@dataclass(frozen=True)
+class Target:
+    """Insertion target. Radii in m, angles in rad; ``None`` means free."""
+
+    kind: str
+    perigee_radius: float
+    apogee_radius: float
+    inclination: float | None = None
+    raan: float | None = None
+    argument_of_perigee: float | None = None
+    flight_path_angle: float | None = None   # at insertion
+    insertion_radius: float | None = None    # e.g. perigee injection
+
+    @property
+    def semi_major_axis(self) -> float:
+        return 0.5 * (self.perigee_radius + self.apogee_radius)
+
+    @property
+    def eccentricity(self) -> float:
+        return (self.apogee_radius - self.perigee_radius) / (self.apogee_radius + self.perigee_radius)
+
+
+class TargetKind:
+    """One kind of ``[target]``: subclasses set ``name`` and define :meth:`read_orbit` and
+    :meth:`orbit_residuals`; the rest has defaults that fit an orbit given by its apsides."""
+
+    name: ClassVar[str] = ""
+    #: the kind targets the orbit's orientation: RAAN and argument of perigee are required (else
+    #: refused)
+    orients_orbit: ClassVar[bool] = False
+    #: the orbit residuals already fix the flight-path angle at insertion (a circular orbit), so
+    #: ``flight_path_angle`` adds no condition
+    fixes_flight_path_angle: ClassVar[bool] = False
+
+    # -- the [target] table -------------------------------------------------------------------
+    def read_orbit(self, table: Table, radius: float, inclination: float | None) -> tuple[float, float]:
+        """(perigee radius, apogee radius) in m from the kind's own keys. ``radius``: the Earth's."""
+        raise NotImplementedError
+
+    def read(self, table: Table, earth: Earth, site: LaunchSite) -> Target:
+        """The whole ``[target]`` table: the kind's own keys, then those every kind shares."""
+        t = table
+        inclination = t.quantity("inclination", "angle", default=None, minimum=0.0, maximum=math.pi)
+        perigee, apogee = self.read_orbit(t, earth.radius, inclination)
+        raan = t.quantity("raan", "angle", default=None, minimum=-2 * math.pi, maximum=2 * math.pi)
+        argp = t.quantity("argument_of_perigee", "angle", default=None, minimum=-2 * math.pi, maximum=2 * math.pi)
+        self._check_orientation(t, raan, argp)
+        fpa = t.quantity("flight_path_angle", "angle", default=None, minimum=-math.pi / 2, maximum=math.pi / 2)
+        insertion_altitude = t.quantity("insertion_altitude", "length", default=None, minimum=MIN_PERIGEE_ALTITUDE)
+        insertion_radius = None if insertion_altitude is None else earth.radius + insertion_altitude
+        if insertion_radius is not None and not perigee * (1 - 1e-12) <= insertion_radius <= apogee * (1 + 1e-12):
+            raise ProblemError(t.quantity_key("insertion_altitude", "length")[0],
+                               "must lie between the perigee and apogee altitudes")
+        if inclination is not None:
+            _check_reachable(t, inclination, site.latitude)
+        t.finish()
+        return Target(self.name, perigee, apogee, inclination, raan, argp, fpa, insertion_radius)
+
+    def _check_orientation(self, t: Table, raan: float | None, argp: float | None) -> None:
+        if not self.orients_orbit and (raan is not None or argp is not None):
+            kinds = " or ".join(f'kind = "{name}"' for name, kind in TARGET_KINDS.items() if kind.orients_orbit)
+            raise ProblemError(t.quantity_key("raan" if raan is not None else "argument_of_perigee", "angle")[0],
+                               f"RAAN and argument of perigee are targeted only with {kinds}")
+        if self.orients_orbit and (raan is None or argp is None):
+            raise ProblemError(t.child_path("raan_deg" if raan is None else "argument_of_perigee_deg"),
+                               f'is required for kind = "{self.name}"')
+
+    # -- the NLP ----------------------------------------------------------------------------------
+    def orbit_residuals(self, target: Target, r, v, length: float) -> list[Residual]:
+        """The conditions that put (r, v) on the target orbit; canonical units (mu = 1, radii
+        divided by ``length``)."""
+        raise NotImplementedError
+
+    def residuals(self, target: Target, r, v, length: float) -> list[Residual]:
+        """Every insertion condition: the orbit's, then the insertion altitude and flight-path
+        angle when the target sets them."""
+        out = self.orbit_residuals(target, r, v, length)
+        if target.insertion_radius is not None:
+            out.append(("insertion altitude", ca.norm_2(r) / (target.insertion_radius / length) - 1))
+        if target.flight_path_angle is not None and not self.fixes_flight_path_angle:
+            out.append(("insertion flight-path angle",
+                        ca.dot(r, v) / (ca.norm_2(r) * ca.norm_2(v)) - math.sin(target.flight_path_angle)))
+        return out
+
+    # -- the initial guess --------------------------------------------------------------------------
+    def insertion_state(self, target: Target, mu: float, site_position: np.ndarray,
+                        downrange: np.ndarray, arc: float, plane_normal: np.ndarray):
+        """(r, v) in m, m/s on the target orbit about ``arc`` radians downrange of the site, in the
+        plane of ``plane_normal``: at the insertion radius (else the perigee), flying level."""
+        radius = target.insertion_radius or target.perigee_radius
+        direction = math.cos(arc) * _unit(site_position) + math.sin(arc) * downrange
+        along = np.cross(plane_normal, direction)
+        speed = math.sqrt(mu * (2 / radius - 1 / target.semi_major_axis))
+        return radius * direction, speed * along
+
+
+class CircularTarget(TargetKind):
+    """``altitude``: a circular orbit; ``inclination`` optional."""
+
+    name = "circular"
+    fixes_flight_path_angle = True
+
+    def read_orbit(self, table: Table, radius: float, inclination: float | None) -> tuple[float, float]:
+        altitude = table.quantity("altitude", "length", minimum=MIN_PERIGEE_ALTITUDE, maximum=1e8)
+        return radius + altitude, radius + altitude
+
+    def orbit_residuals(self, target: Target, r, v, length: float) -> list[Residual]:
+        res = circular_orbit_residuals(r, v, 1.0, target.perigee_radius / length, target.inclination)
+        names = ["insertion radius", "insertion speed (circular)", "insertion flight-path angle (circular)"]
+        if target.inclination is not None:
+            names.append("orbit inclination")
+        return [(n, res[i]) for i, n in enumerate(names)]
+
+
+class ApsidesTarget(TargetKind):
+    """``perigee_altitude`` and ``apogee_altitude``; an insertion at one apsis is a perigee (or
+    apogee) injection."""
+
+    name = "apsides"
+
+    def read_orbit(self, table: Table, radius: float, inclination: float | None) -> tuple[float, float]:
+        perigee = radius + table.quantity("perigee_altitude", "length", minimum=MIN_PERIGEE_ALTITUDE, maximum=1e8)
+        apogee = radius + table.quantity("apogee_altitude", "length", minimum=MIN_PERIGEE_ALTITUDE, maximum=1e9)
+        if perigee > apogee:
+            raise ProblemError(table.quantity_key("perigee_altitude", "length")[0],
+                               "perigee altitude exceeds the apogee altitude")
+        return perigee, apogee
+
+    def orbit_residuals(self, target: Target, r, v, length: float) -> list[Residual]:
+        res = apsides_residuals(r, v, 1.0, target.perigee_radius / length, target.apogee_radius / length,
+                                target.inclination)
+        names = ["orbit energy (apsides)", "orbit angular momentum (apsides)"]
+        if target.inclination is not None:
+            names.append("orbit inclination")
+        return [(n, res[i]) for i, n in enumerate(names)]
+
+    def residuals(self, target: Target, r, v, length: float) -> list[Residual]:
+        if not self.at_an_apsis(target):
+            return super().residuals(target, r, v, length)
+        # injection at perigee (or apogee): radius, vis-viva speed and zero flight-path angle.
+        # (Energy and |h| with r = r_p would be rank-deficient: r has its minimum there.)
+        radius = target.insertion_radius / length
+        speed = math.sqrt(2.0 / radius - 1.0 / (target.semi_major_axis / length))
+        out = [("insertion radius (apsis)", ca.norm_2(r) / radius - 1),
+               ("insertion speed (apsis)", ca.norm_2(v) / speed - 1),
+               ("insertion flight-path angle (apsis)", ca.dot(r, v) / (radius * speed))]
+        if target.inclination is not None:
+            h = ca.cross(r, v)
+            out.append(("orbit inclination", h[2] / ca.norm_2(h) - math.cos(target.inclination)))
+        return out
+
+    @staticmethod
+    def at_an_apsis(target: Target) -> bool:
+        """The insertion altitude is the perigee's or the apogee's."""
+        radius = target.insertion_radius
+        return radius is not None and any(abs(radius - apsis) <= 1e-9 * apsis
+                                          for apsis in (target.perigee_radius, target.apogee_radius))
+
+
+class ElementsTarget(TargetKind):
+    """``semi_major_axis``, ``eccentricity``, ``inclination``, ``raan`` and
+    ``argument_of_perigee``: the whole orbit, oriented in space."""
+
+    name = "elements"
+    orients_orbit = True
+
+    def read_orbit(self, table: Table, radius: float, inclination: float | None) -> tuple[float, float]:
+        a = table.quantity("semi_major_axis", "length", positive=True, maximum=1e9)  # as apogee altitude
+        e = table.quantity("eccentricity", "dimensionless", minimum=0.0, maximum=0.99)
+        perigee, apogee = a * (1 - e), a * (1 + e)
+        if perigee < radius + MIN_PERIGEE_ALTITUDE:
+            raise ProblemError(table.quantity_key("semi_major_axis", "length")[0],
+                               f"perigee altitude a(1-e) - R = {(perigee - radius) / 1e3:.1f} km is below "
+                               f"{MIN_PERIGEE_ALTITUDE / 1e3:g} km")
+        if inclination is None:
+            raise ProblemError(table.child_path("inclination_deg"), f'is required for kind = "{self.name}"')
+        return perigee, apogee
+
+    def orbit_residuals(self, target: Target, r, v, length: float) -> list[Residual]:
+        res = orbit_target_residuals(r, v, 1.0, target.semi_major_axis / length, target.eccentricity,
+                                     target.inclination, target.raan, target.argument_of_perigee)
+        names = ["orbit plane (angular momentum x)", "orbit plane (angular momentum y)",
+                 "orbit angular momentum (z)", "eccentricity / perigee direction (P)",
+                 "eccentricity / perigee direction (Q)"]
+        return [(n, res[i]) for i, n in enumerate(names)]
+
+    def insertion_state(self, target: Target, mu: float, site_position: np.ndarray,
+                        downrange: np.ndarray, arc: float, plane_normal: np.ndarray):
+        """On the target orbit at the argument of latitude ``arc`` beyond the site's."""
+        e = OrbitalElements(target.semi_major_axis, target.eccentricity, target.inclination,
+                            target.raan, target.argument_of_perigee, 0.0)
+        # argument of latitude of the site projected into the target plane
+        node = np.array([math.cos(target.raan), math.sin(target.raan), 0.0])
+        in_plane = np.cross(plane_normal, node)
+        site_u = math.atan2(np.dot(site_position, in_plane), np.dot(site_position, node))
+        nu = site_u + arc - target.argument_of_perigee
+        r, v = state_from_elements(OrbitalElements(e.semi_major_axis, e.eccentricity, e.inclination,
+                                                   e.raan, e.argument_of_perigee, nu), mu)
+        return np.asarray(r, float).ravel(), np.asarray(v, float).ravel()
+
+
+#: name (``[target] kind``) -> target kind
+TARGET_KINDS: dict[str, TargetKind] = {kind.name: kind for kind in (
+    CircularTarget(), ApsidesTarget(), ElementsTarget())}
+
+
+def _check_reachable(t: Table, inclination: float, latitude: float) -> None:
+    reachable = abs(latitude)
+    if inclination < reachable - 1e-9 or inclination > math.pi - reachable + 1e-9:
+        raise ProblemError(t.quantity_key("inclination", "angle")[0],
+                           f"{math.degrees(inclination):g} deg cannot be reached by a direct ascent "
+                           f"from latitude {math.degrees(latitude):g} deg (needs "
+                           f"{math.degrees(reachable):g} to {180 - math.degrees(reachable):g} deg)")
+
+
+def _unit(v: np.ndarray) -> np.ndarray:
+    return v / np.linalg.norm(v)
