@@ -4,6 +4,8 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING
 
+from ..mission.objectives import OBJECTIVES
+
 if TYPE_CHECKING:
     from ..mission.problem import MissionProblem
     from ..trajectory import TrajectoryGuess
@@ -26,7 +28,7 @@ def warm_start_guess(problem: MissionProblem, method: str) -> tuple[TrajectoryGu
         from .newton_payload import design_newton_max_payload
         # a maximum-payload mission starts from the program's own payload capability: its masses
         # are then those of the optimum's neighbourhood, not of the file's payload
-        design = (design_newton_max_payload(problem) if problem.objective == "max-payload"
+        design = (design_newton_max_payload(problem) if OBJECTIVES[problem.objective].payload_free
                   else design_newton(problem))
         failed = None if design.converged else f"the Newton design did not converge ({design.message})"
     else:

@@ -23,9 +23,9 @@ from ..models.propulsion import Engine
 from ..models.vehicle import Jettisonable, PropulsiveElement, Vehicle
 from ..transcription import TRANSCRIPTIONS
 from ._reader import Table, format_quantity
+from .objectives import OBJECTIVES
 from .targets import TARGET_KINDS, Target
 
-OBJECTIVES = ("max-payload", "max-final-mass", "min-propellant", "min-time")
 ATMOSPHERES = ("us76", "exponential", "none")
 AERO_MODELS = ("table", "constant-drag", "none")
 
@@ -277,7 +277,7 @@ def _build_problem(root: Table, source_file: str | None) -> MissionProblem:
     phases = _read_phases(root.tables("phases", min_count=1), vehicle)
     _check_reserves(vehicle, phases, reserve_keys)
     target = _read_target(root.table("target"), earth, site)
-    objective = _read_objective(root.table("objective"))
+    objective = _read_objective(root.table("objective"), target)
     path_table = root.table("path_limits", required=False)
     path_limits = _read_path_limits(path_table) if path_table else PathLimits()
     solver_table = root.table("solver", required=False)
@@ -571,8 +571,13 @@ def _read_target(t: Table, earth: Earth, site: LaunchSite) -> Target:
     return TARGET_KINDS[kind].read(t, earth, site)
 
 
-def _read_objective(t: Table) -> str:
+def _read_objective(t: Table, target: Target) -> str:
     kind = t.string("kind", choices=OBJECTIVES)
+    allowed = OBJECTIVES[kind].target_kinds
+    if allowed is not None and target.kind not in allowed:
+        listed = ", ".join(f'"{k}"' for k in allowed)
+        raise ProblemError(t.child_path("kind"), f'"{kind}" needs a target of kind {listed}, '
+                                                 f'not "{target.kind}"')
     t.finish()
     return kind
 

@@ -29,6 +29,7 @@ import numpy as np
 
 from ..dynamics.point_mass import N_CONTROLS, N_STATES, PointMassDynamics, Propulsion
 from ..mission.launch import phase_propulsion
+from ..mission.objectives import OBJECTIVES, AscentQuantities
 from ..mission.targets import TARGET_KINDS
 from ..transcription import Mesh, Transcription
 from .derivatives import PointCall
@@ -195,7 +196,8 @@ def build_nlp(problem, dynamics: PointMassDynamics, transcription: Transcription
     site = problem.launch_site
     limits = problem.path
     fixed_payload = problem.vehicle.payload_mass
-    payload_free = problem.objective == "max-payload"
+    goal = OBJECTIVES[problem.objective]
+    payload_free = goal.payload_free
     # a payload heavier than the whole lift-off mass is no design: the bound only keeps iterates sane
     payload_limit = problem.vehicle.liftoff_mass
     if payload_free:
@@ -355,16 +357,12 @@ def build_nlp(problem, dynamics: PointMassDynamics, transcription: Transcription
                   burned_by_element.get(element.name, 0) * M / usable, -np.inf, 1.0)
 
     # -- objective -----------------------------------------------------------------------------
-    goal = problem.objective
-    if goal == "max-final-mass":
-        objective = objective - last[6, -1] * blocks[-1].state_scale[6] / M
-    elif goal == "max-payload":
-        objective = objective - payload
-    elif goal == "min-propellant":
-        objective = objective + sum((blk.states[6, 0] - blk.states[6, -1]) * blk.state_scale[6] / M
-                                    for blk in blocks if blk.propulsion.burning)
-    elif goal == "min-time":
-        objective = objective + (elapsed if scale else start_time)
+    quantities = AscentQuantities(
+        final_mass=last[6, -1] * blocks[-1].state_scale[6] / M, payload=payload,
+        propellant=sum((blk.states[6, 0] - blk.states[6, -1]) * blk.state_scale[6] / M
+                       for blk in blocks if blk.propulsion.burning),
+        flight_time=elapsed if scale else start_time)
+    objective = goal.nlp_term(quantities, objective)
 
     # -- sensitivity parameters, last: the other constraints keep their rows ------------------------
     for label, parameter in parameters.items():

@@ -21,6 +21,7 @@ import numpy as np
 from ..constants import G0
 from ..dynamics.point_mass import N_STATES
 from ..mission.launch import launch_geometry, make_dynamics
+from ..mission.objectives import OBJECTIVES, AscentQuantities
 from ..results import AscentResult, ParameterSensitivity, PhaseResult, PhaseSolution, SolutionDuals, make_insertion
 from ..trajectory import TrajectoryGuess, trajectory_guess
 from ..transcription import Mesh, make_transcription
@@ -423,11 +424,10 @@ def _parameter_sensitivities(problem, nlp, multipliers) -> dict[str, ParameterSe
     """d(objective in mission units)/d(scale factor) per sensitivity parameter, from the multipliers
     of the equalities ``scale - 1 = 0``. With CasADi's Lagrangian f + lam' g, the optimal canonical
     objective f* moves by -lam per unit of scale; the mission objective is -f* M for the
-    maximisations (kg), f* M for min-propellant (kg) and f* T for min-time (s)."""
+    maximizations (kg), f* M for min-propellant (kg) and f* T for min-time (s)."""
     if not nlp.parameters:
         return {}
-    factor = {"max-final-mass": -nlp.units.mass, "max-payload": -nlp.units.mass,
-              "min-propellant": nlp.units.mass, "min-time": nlp.units.time}[problem.objective]
+    factor = OBJECTIVES[problem.objective].canonical_scale(nlp.units.mass, nlp.units.time)
     return {label: ParameterSensitivity(label, p.kind, p.element, float(p.nominal),
                                         float(-factor * multipliers[label][0]))
             for label, p in nlp.parameters.items()}
@@ -435,15 +435,12 @@ def _parameter_sensitivities(problem, nlp, multipliers) -> dict[str, ParameterSe
 
 def _objective_value(problem, phases, payload) -> float:
     """The objective in mission units: kg for mass objectives, s for time."""
-    kind = problem.objective
     last = phases[-1]
-    if kind == "max-final-mass":
-        return float(last.states[6, -1])
-    if kind == "max-payload":
-        return payload
-    if kind == "min-propellant":
-        return float(sum(p.states[6, 0] - p.states[6, -1] for p in phases))   # coasts add 0
-    return float(last.start_time + last.duration)
+    solved = AscentQuantities(
+        final_mass=float(last.states[6, -1]), payload=payload,
+        propellant=float(sum(p.states[6, 0] - p.states[6, -1] for p in phases)),   # coasts add 0
+        flight_time=float(last.start_time + last.duration))
+    return OBJECTIVES[problem.objective].measure(solved)
 
 
 def _multipliers_by_label(nlp, lam) -> dict[str, object]:

@@ -20,6 +20,7 @@ import numpy as np
 from ..engineering.loss_budget import delta_v_budget
 from ..errors import ProblemError
 from ..jsonio import write_json
+from ..mission.objectives import OBJECTIVES
 
 #: time series overlaid in the comparison figure: (name, factor, label)
 PANELS = (("altitude", 1e-3, "altitude [km]"), ("inertial_speed", 1.0, "inertial speed [m/s]"),
@@ -137,7 +138,7 @@ def compare(problem) -> Comparison:
 
     methods = []
     max_payload = None
-    if problem.objective == "max-payload":
+    if OBJECTIVES[problem.objective].payload_free:
         best = solve(problem)
         max_payload = best.payload_mass if best.success else None
     same_payload = replace(problem, objective="max-final-mass")

@@ -31,6 +31,7 @@ import time
 from dataclasses import dataclass, field, replace
 
 from ..errors import ProblemError
+from ..mission.objectives import OBJECTIVES
 from ..optimal.nlp import SENSITIVITY_KINDS
 from .common import guess_of, markdown_table, meshes_of, with_element, write_outputs
 
@@ -157,8 +158,7 @@ class SensitivityStudy:
                 "sensitivities": [s.to_dict() for s in self.items]}
 
     def to_markdown(self) -> str:
-        what = {"max-payload": "payload", "max-final-mass": "final mass",
-                "min-propellant": "propellant", "min-time": "flight time"}[self.objective_kind]
+        what = OBJECTIVES[self.objective_kind].quantity
         u = self.objective_unit
         rows = [f"# {self.problem_name}: sensitivities of the optimal {what}", ""]
         if not self.success:
@@ -203,7 +203,7 @@ class SensitivityStudy:
 
 
 def _objective_unit(kind: str) -> str:
-    return "s" if kind == "min-time" else "kg"
+    return OBJECTIVES[kind].unit
 
 
 def sensitivity_study(problem, elements: list[str] | None = None, kinds: list[str] | None = None,

@@ -27,6 +27,7 @@ import time
 from dataclasses import dataclass, field, replace
 
 from ..errors import ProblemError
+from ..mission.objectives import OBJECTIVES
 from .common import (
     Solved,
     check_liftoff,
@@ -142,7 +143,7 @@ class SplitStudy:
                                      for k, v in THESIS_TABLE_3_1.items()}}
 
     def _what(self) -> str:
-        return "payload" if self.objective_kind == "max-payload" else "final mass"
+        return OBJECTIVES[self.objective_kind].quantity
 
     def to_markdown(self) -> str:
         what = self._what()

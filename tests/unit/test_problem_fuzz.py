@@ -27,12 +27,8 @@ import pytest
 
 import ascentopt.mission.problem as problem_module
 from ascentopt.errors import ProblemError
-from ascentopt.mission.problem import (
-    AERO_MODELS,
-    ATMOSPHERES,
-    OBJECTIVES,
-    MissionProblem,
-)
+from ascentopt.mission.objectives import OBJECTIVES
+from ascentopt.mission.problem import AERO_MODELS, ATMOSPHERES, MissionProblem
 from ascentopt.mission.summary import summarize
 from ascentopt.mission.targets import TARGET_KINDS
 from ascentopt.models.earth import EARTH_MODELS
@@ -52,7 +48,7 @@ CHOICES = {
     ("environment", "atmosphere"): ATMOSPHERES,
     ("vehicle", "aerodynamics", "model"): AERO_MODELS,
     ("target", "kind"): tuple(TARGET_KINDS),
-    ("objective", "kind"): OBJECTIVES,
+    ("objective", "kind"): tuple(OBJECTIVES),
     ("solver", "transcription"): tuple(TRANSCRIPTIONS),
     ("launch_site", "liftoff_attitude"): ("vertical", "free"),
     ("phases", "kind"): ("burn", "coast"),
