@@ -1,11 +1,19 @@
 """The ascent NLP: one collocated phase per burn or coast, linked, with boundary and path constraints.
 
 Everything is built in canonical units (:mod:`ascentopt.optimal.scaling`). The NLP graph is CasADi MX
-by default: the per-point dynamics (an SX function) is *mapped* over the points of a phase, so CasADi
-differentiates it once, not once per point (``symbolic="SX"`` inlines everything instead; see
-``benchmarks/solve_times.py`` for the comparison). The dynamics come from :class:`ascentopt.dynamics.point_mass.PointMassDynamics` (the same functions the simulators use).
-Each constraint block carries a label in mission terms so a failed solve can say which target or
-limit could not be met.
+by default: the per-point dynamics (an SX function of
+:class:`ascentopt.dynamics.point_mass.PointMassDynamics`, the simulators' model) is *mapped* over
+the points of a phase, so CasADi differentiates it once, not once per point (``symbolic="SX"``
+inlines everything instead). Each constraint block carries a label in mission terms so a failed
+solve can say which target or limit could not be met. The insertion conditions come from the
+target's kind (:mod:`ascentopt.mission.targets`), the objective from
+:mod:`ascentopt.mission.objectives`.
+
+The variables are stacked as: payload (max-payload only), sensitivity scale factors, then per
+phase its states, controls and (free) duration. The constraints: per phase its defects, control
+ties and path limits, then lift-off, linkage, insertion, propellant reserves, sensitivity
+parameters. Multipliers are read by label (the defect blocks in phase order), and Ipopt's path,
+so the iteration counts the tests pin, depends on these orders.
 
 Design sensitivities (opt-in, ``build_nlp(..., sensitivities=True)``): per propulsive element, scale
 factors on its dry mass, vacuum Isp and vacuum thrust become NLP variables fixed to 1 by labelled
@@ -15,14 +23,14 @@ element burns longer); thrust at fixed Isp and propellant load (the mass flow ri
 the element burns for less time). The burns of an element are time-dilated accordingly: every phase
 it burns in (fixed durations, duration bounds, and the vertical rise when it lifts off) lasts
 Isp-scale / thrust-scale times its nominal duration; coasts keep theirs. Isp and thrust factors are
-offered for elements that burn alone in each of their phases; dry mass for every element. Without
-the flag the NLP is built exactly as before.
+offered for elements that burn alone in each of their phases; dry mass for every element.
 """
 
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import casadi as ca
 import numpy as np
@@ -35,11 +43,14 @@ from ..transcription import Mesh, Transcription
 from .derivatives import PointCall
 from .point import point_function, point_settings
 from .scaling import CanonicalUnits
+from .stacks import Constraints, Variables
+
+if TYPE_CHECKING:
+    from ..mission.problem import MissionProblem, Phase
 
 #: default attitude-rate box when the mission sets no limit (rad/s): far above what an ascent
-#: optimum uses (Delta III, attitude free: 0.5 deg/s) and what launch vehicles can do. At 45 deg/s
-#: a Radau start on Delta III found a spurious optimum that somersaulted through -277 deg in the
-#: first phase with the rates on the box (7146 kg, re-integration 28 km off)
+#: optimum uses and what launch vehicles can do, yet tight enough that a Radau start on Delta III
+#: does not find a spurious somersaulting optimum (it did with 45 deg/s)
 DEFAULT_RATE_BOUND = math.radians(10.0)
 #: weight of the attitude-rate regularisation in coasts, where the attitude does not affect the
 #: flight and its rates would otherwise be undetermined (canonical units; tiny on purpose)
@@ -48,70 +59,12 @@ COAST_RATE_WEIGHT = 1e-6
 _ALPHA_GATE_WIDTH = 5e3
 #: air speed (m/s) below which the |alpha| limit fades out
 _ALPHA_GATE_SPEED = 20.0
-#: weight of the same regularisation in burns, far below what moves the optimum: on Delta III
-#: it changes the final mass by less than 1e-4 kg (see tests/regression/test_delta_iii.py)
+#: weight of the same regularisation in burns, far below what moves the optimum (Delta III's
+#: final mass still agrees with SOCS to 0.01 kg: tests/regression/test_delta_iii.py)
 BURN_RATE_WEIGHT = 1e-8
 #: position / velocity box in canonical units (generous: catches runaway iterates only)
 _POSITION_BOX = 20.0
 _VELOCITY_BOX = 20.0
-
-
-class _Variables:
-    """Decision variables stacked into one symbolic vector with bounds."""
-
-    def __init__(self, kind=ca.MX):
-        self.kind = kind
-        self.blocks: list[tuple[str, object, np.ndarray, np.ndarray]] = []
-
-    def add(self, name: str, shape: tuple[int, int], lower, upper):
-        sym = self.kind.sym(name, shape[0] * shape[1])
-        lb = np.broadcast_to(np.asarray(lower, dtype=float), shape).reshape(-1, order="F").copy()
-        ub = np.broadcast_to(np.asarray(upper, dtype=float), shape).reshape(-1, order="F").copy()
-        self.blocks.append((name, sym, lb, ub))
-        return ca.reshape(sym, shape[0], shape[1])
-
-    @property
-    def vector(self):
-        return ca.vertcat(*[b[1] for b in self.blocks])
-
-    @property
-    def lower(self) -> np.ndarray:
-        return np.concatenate([b[2] for b in self.blocks])
-
-    @property
-    def upper(self) -> np.ndarray:
-        return np.concatenate([b[3] for b in self.blocks])
-
-    def offsets(self) -> dict[str, tuple[int, int]]:
-        out, start = {}, 0
-        for name, sym, _, _ in self.blocks:
-            out[name] = (start, start + sym.numel())
-            start += sym.numel()
-        return out
-
-
-class _Constraints:
-    """Constraint expressions with bounds and a mission-terms label per block."""
-
-    def __init__(self, kind=ca.MX):
-        self.kind = kind
-        self.exprs: list = []
-        self.lower: list[np.ndarray] = []
-        self.upper: list[np.ndarray] = []
-        self.labels: list[tuple[str, int]] = []
-
-    def add(self, label: str, expr, lower=0.0, upper=0.0):
-        expr = ca.vec(expr if isinstance(expr, (ca.SX, ca.MX)) else self.kind(expr))
-        n = expr.numel()
-        if n == 0:
-            return
-        self.exprs.append(expr)
-        self.lower.append(np.broadcast_to(np.asarray(lower, dtype=float), (n,)).copy())
-        self.upper.append(np.broadcast_to(np.asarray(upper, dtype=float), (n,)).copy())
-        self.labels.append((label, n))
-
-    def label_of_rows(self) -> list[str]:
-        return [label for label, n in self.labels for _ in range(n)]
 
 
 @dataclass
@@ -135,13 +88,13 @@ class PhaseBlock:
 class AscentNLP:
     """A built NLP, ready for ``casadi.nlpsol``."""
 
-    problem: object
+    problem: MissionProblem
     transcription: Transcription
     units: CanonicalUnits
     dynamics: PointMassDynamics
     phases: list[PhaseBlock]
-    variables: _Variables
-    constraints: _Constraints
+    variables: Variables
+    constraints: Constraints
     objective: object
     payload: object                      # symbol or float (canonical)
     offsets: dict = field(default_factory=dict)
@@ -175,7 +128,7 @@ def sensitivity_label(kind: str, element: str) -> str:
     return f"sensitivity parameter: {words} of '{element}'"
 
 
-def sensitivity_elements(problem) -> dict[str, tuple[str, ...]]:
+def sensitivity_elements(problem: MissionProblem) -> dict[str, tuple[str, ...]]:
     """Element name -> the kinds of sensitivity parameter the NLP offers for it."""
     out = {}
     for element in problem.vehicle.elements:
@@ -185,201 +138,280 @@ def sensitivity_elements(problem) -> dict[str, tuple[str, ...]]:
     return out
 
 
-def build_nlp(problem, dynamics: PointMassDynamics, transcription: Transcription,
+@dataclass(frozen=True)
+class _Context:
+    """What every step of :func:`build_nlp` reads; ``V`` and ``G`` collect its variables and
+    constraints in order."""
+
+    problem: MissionProblem
+    dynamics: PointMassDynamics
+    transcription: Transcription
+    units: CanonicalUnits
+    V: Variables
+    G: Constraints
+
+
+@dataclass
+class _Design:
+    """The variables outside the phases: the payload and the sensitivity scale factors."""
+
+    payload: object                 # symbol (payload free) or float, canonical
+    payload_free: bool
+    liftoff_mass: object            # canonical: the vehicle's with this payload and dry masses
+    scale: dict[tuple[str, str], object] = field(default_factory=dict)   # (kind, element) -> symbol
+    parameters: dict[str, SensitivityParameter] = field(default_factory=dict)
+
+
+@dataclass
+class _Ascent:
+    """What accumulates while the phases are transcribed in flight order (canonical units)."""
+
+    blocks: list[PhaseBlock] = field(default_factory=list)
+    #: per phase (p, settings, mapped outputs, points); None once a call has scaled inputs
+    calls: list | None = field(default_factory=list)
+    start_time: object = 0.0        # nominal NLP time at the next phase's start
+    elapsed: object = 0.0           # real time: start_time unless sensitivity factors dilate a burn
+    regularization: object = 0
+    burned: dict[str, object] = field(default_factory=dict)    # propellant burned per element
+
+
+def build_nlp(problem: MissionProblem, dynamics: PointMassDynamics, transcription: Transcription,
               meshes: list[Mesh], units: CanonicalUnits, launch_state: tuple,
               symbolic: str = "MX", sensitivities: bool = False) -> AscentNLP:
     """Transcribe ``problem`` on ``meshes`` (one per phase). ``sensitivities``: add the design
     scale factors of the module docstring as NLP variables fixed by labelled equalities."""
     kind = {"MX": ca.MX, "SX": ca.SX}[symbolic]
-    V, G = _Variables(kind), _Constraints(kind)
-    M, T, L = units.mass, units.time, units.length
-    site = problem.launch_site
-    limits = problem.path
-    fixed_payload = problem.vehicle.payload_mass
-    goal = OBJECTIVES[problem.objective]
-    payload_free = goal.payload_free
-    # a payload heavier than the whole lift-off mass is no design: the bound only keeps iterates sane
-    payload_limit = problem.vehicle.liftoff_mass
-    if payload_free:
-        payload = V.add("payload", (1, 1), 0.0, payload_limit / M)[0]
-    else:
-        payload = fixed_payload / M
-    liftoff_mass = (problem.vehicle.liftoff_mass - fixed_payload) / M + payload
-    scale: dict[tuple[str, str], object] = {}
-    parameters: dict[str, SensitivityParameter] = {}
-    if sensitivities:
-        for name, kinds in sensitivity_elements(problem).items():
-            element = problem.vehicle.element(name)
-            nominal = {"dry_mass": element.total_dry_mass, "isp": element.engine.vacuum_isp,
-                       "thrust": element.vacuum_thrust}
-            for what in kinds:
-                label = sensitivity_label(what, name)
-                scale[(what, name)] = V.add(f"sensitivity[{what}:{name}]", (1, 1), 0.5, 2.0)[0]
-                parameters[label] = SensitivityParameter(label, what, name, nominal[what])
-            liftoff_mass = liftoff_mass + (scale[("dry_mass", name)] - 1) * element.total_dry_mass / M
-
-    full_masses = problem.phase_masses()
-    pitch_rate_bound = (limits.max_pitch_rate or DEFAULT_RATE_BOUND) * T
-    yaw_rate_bound = (limits.max_yaw_rate or DEFAULT_RATE_BOUND) * T
-    planar = site.azimuth is not None
-
-    blocks: list[PhaseBlock] = []
-    calls: list | None = []
-    start_time = 0.0
-    elapsed = 0.0            # real time: start_time unless sensitivity factors dilate a burn
-    burned_by_element: dict[str, object] = {}
-    objective = 0
-    for p, phase in enumerate(problem.phases):
-        mesh = meshes[p]
-        tau = transcription.points(mesh)
-        n = tau.size
-        propulsion = phase_propulsion(problem, phase)
-        # each phase's mass is scaled by its own start mass: a 600 kg upper stage would otherwise
-        # be 0.02 lift-off masses, and T/m sensitivities 2500 times too large
-        mass_scale = full_masses[p][0]
-        ms = mass_scale / M
-        state_scale = units.state_scale.copy()
-        state_scale[6] = mass_scale
-        # mass box: the phase cannot end lighter than a full-throttle burn of its longest duration
-        start_mass_max = full_masses[p][0] / M
-        end_mass_min = full_masses[p][1] / M
-        if payload_free:      # the file's payload is only the first guess
-            start_mass_max += (payload_limit - fixed_payload) / M
-            end_mass_min -= fixed_payload / M
-        end_mass_min = max(end_mass_min, 1e-6)
-        x_lower = np.array([-_POSITION_BOX] * 3 + [-_VELOCITY_BOX] * 3 + [end_mass_min * 0.999 / ms,
-                                                                          -2 * math.pi, -1.2])
-        x_upper = np.array([_POSITION_BOX] * 3 + [_VELOCITY_BOX] * 3 + [start_mass_max * 1.001 / ms,
-                                                                        2 * math.pi, 1.2])
-        X = V.add(f"states[{p}]", (N_STATES, n), x_lower[:, None], x_upper[:, None])
-        throttle_low = throttle_high = 1.0
-        if phase.throttle and propulsion.burning:
-            engines = [problem.vehicle.element(e).engine for e in phase.burning]
-            throttle_low = max(e.throttle_min for e in engines)
-            throttle_high = min(e.throttle_max for e in engines)
-        u_lower = np.tile(np.array([[-pitch_rate_bound], [-yaw_rate_bound], [throttle_low]]), (1, n))
-        u_upper = np.tile(np.array([[pitch_rate_bound], [yaw_rate_bound], [throttle_high]]), (1, n))
-        if planar:
-            u_lower[1, :] = u_upper[1, :] = 0.0
-        if p == 0 and site.vertical_rise_time > 0:
-            rising = tau * phase.duration <= site.vertical_rise_time * (1 + 1e-12)
-            u_lower[0:2, rising] = u_upper[0:2, rising] = 0.0
-        U = V.add(f"controls[{p}]", (N_CONTROLS, n), u_lower, u_upper)
-        if phase.fixed:
-            duration = phase.duration / T
-        else:
-            duration = V.add(f"duration[{p}]", (1, 1), phase.min_duration / T, phase.max_duration / T)[0]
-
-        point = point_function(dynamics, propulsion.burning)
-        phase_settings = point_settings(dynamics, propulsion, units, state_scale)
-        settings = ca.repmat(ca.DM(phase_settings), 1, n)
-        solo = phase.burning[0] if len(phase.burning) == 1 else None
-        if (("thrust", solo) in scale):
-            # thrust x k_T, mass flow x k_T / k_I: the point function's throttle carries k_T (thrust
-            # and flow), the mass rate is divided by k_I, and the phase is dilated by k_I / k_T
-            # (nominal time in the NLP: the same propellant burns in k_I / k_T times as long)
-            k_thrust, k_isp = scale[("thrust", solo)], scale[("isp", solo)]
-            values = point.map(n)(X, ca.vertcat(U[0:2, :], U[2, :] * k_thrust), settings)
-            F = values[0]
-            F = ca.vertcat(F[0:6, :], F[6, :] / k_isp, F[7:, :]) * (k_isp / k_thrust)
-            real_duration = duration * k_isp / k_thrust
-            calls = None
-        else:
-            values = point.map(n)(X, U, settings)
-            F = values[0]
-            real_duration = duration
-            if calls is not None:
-                calls.append((p, phase_settings, values, n))
-        outputs = dict(zip(point.name_out()[1:], values[1:]))
-        G.add(f"equations of motion in phase '{phase.name}'", ca.vertcat(*transcription.defects(X, U, F, mesh, duration)))
-        for i, j in transcription.free_point_ties(mesh):
-            G.add(f"control continuity in phase '{phase.name}'", U[:, i] - U[:, j])
-
-        _add_path_constraints(G, problem, propulsion, units, phase, outputs, p)
-
-        # attitude-rate regularisation: the collocation leaves rate wiggles between points that the
-        # objective cannot see (a null space); a tiny integral of rate^2 picks the smoothest history
-        weight = COAST_RATE_WEIGHT if phase.is_coast else BURN_RATE_WEIGHT
-        w = transcription.quadrature_weights(mesh)
-        rates2 = ca.sum1(U[0:2, :] ** 2)
-        objective = objective + weight * duration * ca.dot(ca.DM(w), rates2.T)
-
-        # propellant bookkeeping for jettison of partly burned elements
-        if propulsion.burning:
-            used = (X[6, 0] - X[6, -1]) * ms
-            for name in phase.burning:
-                share = problem.vehicle.element(name).mass_flow / propulsion.mass_flow
-                burned_by_element[name] = burned_by_element.get(name, 0) + share * used
-        dropped = 0
-        for name in phase.jettison:
-            if ("dry_mass", name) in scale:
-                dropped = dropped + scale[("dry_mass", name)] * problem.vehicle.dropped_mass(name) / M
-            else:
-                dropped = dropped + problem.vehicle.dropped_mass(name) / M
-            if any(e.name == name for e in problem.vehicle.elements):
-                element = problem.vehicle.element(name)
-                dropped = dropped + element.total_propellant_mass / M - burned_by_element.get(name, 0)
-
-        blocks.append(PhaseBlock(phase.name, mesh, tau, X, U, duration, start_time, propulsion,
-                                 not phase.fixed, state_scale, dropped))
-        start_time = start_time + duration
-        elapsed = elapsed + real_duration
-
-    # -- initial state: at rest on the pad ------------------------------------------------------
-    r0, v0 = launch_state
-    first = blocks[0].states
-    G.add("lift-off position", first[0:3, 0] - ca.DM(np.asarray(r0) / L))
-    G.add("lift-off velocity", first[3:6, 0] - ca.DM(np.asarray(v0) / units.speed))
-    G.add("lift-off mass", first[6, 0] * blocks[0].state_scale[6] / M - liftoff_mass)
-    if site.liftoff_attitude == "vertical":
-        G.add("lift-off attitude (vertical)", first[7:9, 0] - ca.DM([math.pi / 2, 0.0]))
-    if planar:
-        G.add("launch plane (fixed azimuth)", first[8, 0])
-
-    # -- linkage: time, position, velocity, attitude continuous; mass drops by the jettison -------
-    for a, b in zip(blocks[:-1], blocks[1:]):
-        # in b's scaling: x_b(0) = x_a(end) * scale_a / scale_b, the mass less the jettison
-        ratio = ca.DM(a.state_scale / b.state_scale)
-        jump = ca.vertcat(ca.DM.zeros(6, 1), -a.dropped_mass_after * M / b.state_scale[6], ca.DM.zeros(2, 1))
-        G.add(f"linkage '{a.name}' -> '{b.name}'", b.states[:, 0] - a.states[:, -1] * ratio - jump)
-
-    # -- insertion -----------------------------------------------------------------------------
-    last = blocks[-1].states
-    target = problem.target
-    for label, expr in TARGET_KINDS[target.kind].residuals(target, last[0:3, -1], last[3:6, -1], L):
-        G.add(label, expr)
-    # flight-performance reserve (mission key propellant_reserve_kg): the plan burns at most the
-    # load less the reserve; none by default, and then no row is added
-    for element in problem.vehicle.elements:
-        if element.propellant_reserve > 0:
-            usable = element.total_propellant_mass - element.total_propellant_reserve
-            G.add(f"propellant reserve of '{element.name}'",
-                  burned_by_element.get(element.name, 0) * M / usable, -np.inf, 1.0)
-
-    # -- objective -----------------------------------------------------------------------------
-    quantities = AscentQuantities(
-        final_mass=last[6, -1] * blocks[-1].state_scale[6] / M, payload=payload,
-        propellant=sum((blk.states[6, 0] - blk.states[6, -1]) * blk.state_scale[6] / M
-                       for blk in blocks if blk.propulsion.burning),
-        flight_time=elapsed if scale else start_time)
-    objective = goal.nlp_term(quantities, objective)
-
-    # -- sensitivity parameters, last: the other constraints keep their rows ------------------------
-    for label, parameter in parameters.items():
-        G.add(label, scale[(parameter.kind, parameter.element)] - 1.0)
-    objective = objective if isinstance(objective, (ca.SX, ca.MX)) else kind(objective)
-    nlp = AscentNLP(problem, transcription, units, dynamics, blocks, V, G, objective, payload)
-    nlp.offsets = V.offsets()
-    nlp.parameters = parameters
-    if calls is not None:
+    c = _Context(problem, dynamics, transcription, units, Variables(kind), Constraints(kind))
+    objective = OBJECTIVES[problem.objective]
+    design = _design_variables(c, objective.payload_free, sensitivities)
+    ascent = _Ascent()
+    for p, (phase, mesh, masses) in enumerate(zip(problem.phases, meshes, problem.phase_masses())):
+        _transcribe_phase(c, design, ascent, p, phase, mesh, masses)
+    blocks = ascent.blocks
+    _add_liftoff_conditions(c, blocks[0], launch_state, design.liftoff_mass)
+    _add_linkage(c, blocks)
+    _add_insertion_conditions(c, blocks[-1], ascent.burned)
+    f = objective.nlp_term(_quantities(c, design, ascent), ascent.regularization)
+    # sensitivity parameters last: the other constraints keep their rows
+    for label, parameter in design.parameters.items():
+        c.G.add(label, design.scale[(parameter.kind, parameter.element)] - 1.0)
+    f = f if isinstance(f, (ca.SX, ca.MX)) else kind(f)
+    nlp = AscentNLP(problem, transcription, units, dynamics, blocks, c.V, c.G, f, design.payload)
+    nlp.offsets = c.V.offsets()
+    nlp.parameters = design.parameters
+    if ascent.calls is not None:
         nlp.point_calls = [
             PointCall(dynamics, blocks[p].propulsion.burning, phase_settings, values,
                       nlp.offsets[f"states[{p}]"][0], nlp.offsets[f"controls[{p}]"][0], n)
-            for p, phase_settings, values, n in calls]
+            for p, phase_settings, values, n in ascent.calls]
     return nlp
 
 
-def _add_path_constraints(G: _Constraints, problem, propulsion, units, phase, named, p):
+def _design_variables(c: _Context, payload_free: bool, sensitivities: bool) -> _Design:
+    """The payload (a variable when the objective frees it) and the sensitivity scale factors."""
+    vehicle, M = c.problem.vehicle, c.units.mass
+    if payload_free:
+        # a payload heavier than the whole lift-off mass is no design: the bound keeps iterates sane
+        payload = c.V.add("payload", (1, 1), 0.0, vehicle.liftoff_mass / M)[0]
+    else:
+        payload = vehicle.payload_mass / M
+    design = _Design(payload, payload_free, (vehicle.liftoff_mass - vehicle.payload_mass) / M + payload)
+    if not sensitivities:
+        return design
+    for name, kinds in sensitivity_elements(c.problem).items():
+        element = vehicle.element(name)
+        nominal = {"dry_mass": element.total_dry_mass, "isp": element.engine.vacuum_isp,
+                   "thrust": element.vacuum_thrust}
+        for what in kinds:
+            label = sensitivity_label(what, name)
+            design.scale[(what, name)] = c.V.add(f"sensitivity[{what}:{name}]", (1, 1), 0.5, 2.0)[0]
+            design.parameters[label] = SensitivityParameter(label, what, name, nominal[what])
+        dry_scale = design.scale[("dry_mass", name)]
+        design.liftoff_mass = design.liftoff_mass + (dry_scale - 1) * element.total_dry_mass / M
+    return design
+
+
+def _transcribe_phase(c: _Context, design: _Design, ascent: _Ascent, p: int, phase: Phase,
+                      mesh: Mesh, masses: tuple[float, float]) -> None:
+    """Variables, defects, path limits and regularisation of phase ``p``; appends its block."""
+    tau = c.transcription.points(mesh)
+    propulsion = phase_propulsion(c.problem, phase)
+    # each phase's mass is scaled by its own start mass: a 600 kg upper stage would otherwise
+    # be 0.02 lift-off masses, and T/m sensitivities 2500 times too large
+    state_scale = c.units.state_scale.copy()
+    state_scale[6] = masses[0]
+    X = c.V.add(f"states[{p}]", (N_STATES, tau.size), *_state_bounds(c, design, masses))
+    U = c.V.add(f"controls[{p}]", (N_CONTROLS, tau.size), *_control_bounds(c, p, phase, propulsion, tau))
+    T = c.units.time
+    if phase.fixed:
+        duration = phase.duration / T
+    else:
+        duration = c.V.add(f"duration[{p}]", (1, 1), phase.min_duration / T, phase.max_duration / T)[0]
+    F, outputs, real_duration = _phase_dynamics(c, design, ascent, p, phase, propulsion, state_scale,
+                                                X, U, duration)
+    c.G.add(f"equations of motion in phase '{phase.name}'",
+            ca.vertcat(*c.transcription.defects(X, U, F, mesh, duration)))
+    for i, j in c.transcription.free_point_ties(mesh):
+        c.G.add(f"control continuity in phase '{phase.name}'", U[:, i] - U[:, j])
+    _add_path_constraints(c.G, c.problem, propulsion, c.units, phase, outputs, p)
+    ascent.regularization = ascent.regularization + _rate_regularization(c, phase, mesh, U, duration)
+    dropped = _jettisoned_mass(c, design, ascent, phase, propulsion, X, masses[0])
+    ascent.blocks.append(PhaseBlock(phase.name, mesh, tau, X, U, duration, ascent.start_time, propulsion,
+                                    not phase.fixed, state_scale, dropped))
+    ascent.start_time = ascent.start_time + duration
+    ascent.elapsed = ascent.elapsed + real_duration
+
+
+def _state_bounds(c: _Context, design: _Design, masses: tuple[float, float]):
+    """Boxes on the states, in the phase's scaling: generous on position and velocity, and a phase
+    cannot end lighter than a full-throttle burn of its longest duration."""
+    M, fixed_payload = c.units.mass, c.problem.vehicle.payload_mass
+    ms = masses[0] / M
+    start_mass_max = masses[0] / M
+    end_mass_min = masses[1] / M
+    if design.payload_free:      # the file's payload is only the first guess
+        start_mass_max += (c.problem.vehicle.liftoff_mass - fixed_payload) / M
+        end_mass_min -= fixed_payload / M
+    end_mass_min = max(end_mass_min, 1e-6)
+    lower = np.array([-_POSITION_BOX] * 3 + [-_VELOCITY_BOX] * 3
+                     + [end_mass_min * 0.999 / ms, -2 * math.pi, -1.2])
+    upper = np.array([_POSITION_BOX] * 3 + [_VELOCITY_BOX] * 3
+                     + [start_mass_max * 1.001 / ms, 2 * math.pi, 1.2])
+    return lower[:, None], upper[:, None]
+
+
+def _control_bounds(c: _Context, p: int, phase: Phase, propulsion: Propulsion, tau: np.ndarray):
+    """Attitude-rate and throttle boxes; no yaw rate in a planar ascent, no rates in the vertical rise."""
+    problem, T = c.problem, c.units.time
+    site, limits = problem.launch_site, problem.path
+    pitch_rate_bound = (limits.max_pitch_rate or DEFAULT_RATE_BOUND) * T
+    yaw_rate_bound = (limits.max_yaw_rate or DEFAULT_RATE_BOUND) * T
+    throttle_low = throttle_high = 1.0
+    if phase.throttle and propulsion.burning:
+        engines = [problem.vehicle.element(e).engine for e in phase.burning]
+        throttle_low = max(e.throttle_min for e in engines)
+        throttle_high = min(e.throttle_max for e in engines)
+    n = tau.size
+    lower = np.tile(np.array([[-pitch_rate_bound], [-yaw_rate_bound], [throttle_low]]), (1, n))
+    upper = np.tile(np.array([[pitch_rate_bound], [yaw_rate_bound], [throttle_high]]), (1, n))
+    if site.azimuth is not None:
+        lower[1, :] = upper[1, :] = 0.0
+    if p == 0 and site.vertical_rise_time > 0:
+        rising = tau * phase.duration <= site.vertical_rise_time * (1 + 1e-12)
+        lower[0:2, rising] = upper[0:2, rising] = 0.0
+    return lower, upper
+
+
+def _phase_dynamics(c: _Context, design: _Design, ascent: _Ascent, p: int, phase: Phase,
+                    propulsion: Propulsion, state_scale: np.ndarray, X, U, duration):
+    """(F = dx/dt at every point, the point function's named outputs, the phase's real duration)."""
+    n = X.shape[1]
+    point = point_function(c.dynamics, propulsion.burning)
+    phase_settings = point_settings(c.dynamics, propulsion, c.units, state_scale)
+    settings = ca.repmat(ca.DM(phase_settings), 1, n)
+    solo = phase.burning[0] if len(phase.burning) == 1 else None
+    if ("thrust", solo) in design.scale:
+        # thrust x k_T, mass flow x k_T / k_I: the point function's throttle carries k_T (thrust
+        # and flow), the mass rate is divided by k_I, and the phase is dilated by k_I / k_T
+        # (nominal time in the NLP: the same propellant burns in k_I / k_T times as long)
+        k_thrust, k_isp = design.scale[("thrust", solo)], design.scale[("isp", solo)]
+        values = point.map(n)(X, ca.vertcat(U[0:2, :], U[2, :] * k_thrust), settings)
+        F = values[0]
+        F = ca.vertcat(F[0:6, :], F[6, :] / k_isp, F[7:, :]) * (k_isp / k_thrust)
+        real_duration = duration * k_isp / k_thrust
+        ascent.calls = None
+    else:
+        values = point.map(n)(X, U, settings)
+        F = values[0]
+        real_duration = duration
+        if ascent.calls is not None:
+            ascent.calls.append((p, phase_settings, values, n))
+    return F, dict(zip(point.name_out()[1:], values[1:])), real_duration
+
+
+def _rate_regularization(c: _Context, phase: Phase, mesh: Mesh, U, duration):
+    """A tiny integral of rate^2: the collocation leaves rate wiggles between points that the
+    objective cannot see (a null space); this picks the smoothest history."""
+    weight = COAST_RATE_WEIGHT if phase.is_coast else BURN_RATE_WEIGHT
+    w = c.transcription.quadrature_weights(mesh)
+    rates2 = ca.sum1(U[0:2, :] ** 2)
+    return weight * duration * ca.dot(ca.DM(w), rates2.T)
+
+
+def _jettisoned_mass(c: _Context, design: _Design, ascent: _Ascent, phase: Phase,
+                     propulsion: Propulsion, X, mass_scale: float):
+    """Mass dropped at the phase's end, in lift-off masses: the jettisoned elements' dry mass and
+    what is left of their propellant (the burned share of each element is booked first)."""
+    vehicle, M = c.problem.vehicle, c.units.mass
+    if propulsion.burning:
+        used = (X[6, 0] - X[6, -1]) * (mass_scale / M)
+        for name in phase.burning:
+            share = vehicle.element(name).mass_flow / propulsion.mass_flow
+            ascent.burned[name] = ascent.burned.get(name, 0) + share * used
+    dropped = 0
+    for name in phase.jettison:
+        if ("dry_mass", name) in design.scale:
+            dropped = dropped + design.scale[("dry_mass", name)] * vehicle.dropped_mass(name) / M
+        else:
+            dropped = dropped + vehicle.dropped_mass(name) / M
+        if any(e.name == name for e in vehicle.elements):
+            element = vehicle.element(name)
+            dropped = dropped + element.total_propellant_mass / M - ascent.burned.get(name, 0)
+    return dropped
+
+
+def _add_liftoff_conditions(c: _Context, first: PhaseBlock, launch_state: tuple, liftoff_mass) -> None:
+    """At rest on the pad, with the lift-off mass (and attitude, launch plane) the mission sets."""
+    r0, v0 = launch_state
+    site, units, X = c.problem.launch_site, c.units, first.states
+    c.G.add("lift-off position", X[0:3, 0] - ca.DM(np.asarray(r0) / units.length))
+    c.G.add("lift-off velocity", X[3:6, 0] - ca.DM(np.asarray(v0) / units.speed))
+    c.G.add("lift-off mass", X[6, 0] * first.state_scale[6] / units.mass - liftoff_mass)
+    if site.liftoff_attitude == "vertical":
+        c.G.add("lift-off attitude (vertical)", X[7:9, 0] - ca.DM([math.pi / 2, 0.0]))
+    if site.azimuth is not None:
+        c.G.add("launch plane (fixed azimuth)", X[8, 0])
+
+
+def _add_linkage(c: _Context, blocks: list[PhaseBlock]) -> None:
+    """Time, position, velocity and attitude continuous between phases; the mass drops by the jettison."""
+    for a, b in zip(blocks[:-1], blocks[1:]):
+        # in b's scaling: x_b(0) = x_a(end) * scale_a / scale_b, the mass less the jettison
+        ratio = ca.DM(a.state_scale / b.state_scale)
+        jump = ca.vertcat(ca.DM.zeros(6, 1), -a.dropped_mass_after * c.units.mass / b.state_scale[6],
+                          ca.DM.zeros(2, 1))
+        c.G.add(f"linkage '{a.name}' -> '{b.name}'", b.states[:, 0] - a.states[:, -1] * ratio - jump)
+
+
+def _add_insertion_conditions(c: _Context, last: PhaseBlock, burned: dict[str, object]) -> None:
+    """The target's conditions on the final state, then the flight-performance reserves (mission
+    key ``propellant_reserve_kg``: the plan burns at most the load less the reserve)."""
+    target = c.problem.target
+    X = last.states
+    kind = TARGET_KINDS[target.kind]
+    for label, expr in kind.residuals(target, X[0:3, -1], X[3:6, -1], c.units.length):
+        c.G.add(label, expr)
+    for element in c.problem.vehicle.elements:
+        if element.propellant_reserve > 0:
+            usable = element.total_propellant_mass - element.total_propellant_reserve
+            c.G.add(f"propellant reserve of '{element.name}'",
+                    burned.get(element.name, 0) * c.units.mass / usable, -np.inf, 1.0)
+
+
+def _quantities(c: _Context, design: _Design, ascent: _Ascent) -> AscentQuantities:
+    """What an objective may measure, canonical: masses in lift-off masses, time in units.time."""
+    M, last = c.units.mass, ascent.blocks[-1]
+    return AscentQuantities(
+        final_mass=last.states[6, -1] * last.state_scale[6] / M,
+        payload=design.payload,
+        propellant=sum((blk.states[6, 0] - blk.states[6, -1]) * blk.state_scale[6] / M
+                       for blk in ascent.blocks if blk.propulsion.burning),
+        flight_time=ascent.elapsed if design.scale else ascent.start_time)
+
+
+def _add_path_constraints(G: Constraints, problem: MissionProblem, propulsion: Propulsion,
+                          units: CanonicalUnits, phase: Phase, named: dict, p: int) -> None:
+    """The mission's path limits at every point of phase ``p`` (``named``: the point function's outputs)."""
     limits = problem.path
     has_air = problem.atmosphere_kind != "none"
     where = f" in phase '{phase.name}'"
