@@ -17,7 +17,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, ClassVar
+from typing import TYPE_CHECKING, Any, ClassVar
 
 import casadi as ca
 import numpy as np
@@ -40,7 +40,7 @@ if TYPE_CHECKING:
 MIN_PERIGEE_ALTITUDE = 80e3
 
 #: one insertion condition: (label in mission terms, residual that vanishes on the target)
-Residual = tuple[str, object]
+Residual = tuple[str, Any]
 
 
 @dataclass(frozen=True)
@@ -180,7 +180,7 @@ class ApsidesTarget(TargetKind):
         return [(n, res[i]) for i, n in enumerate(names)]
 
     def residuals(self, target: Target, r, v, length: float) -> list[Residual]:
-        if not self.at_an_apsis(target):
+        if target.insertion_radius is None or not self.at_an_apsis(target):
             return super().residuals(target, r, v, length)
         # injection at perigee (or apogee): radius, vis-viva speed and zero flight-path angle.
         # (Energy and |h| with r = r_p would be rank-deficient: r has its minimum there.)
@@ -232,15 +232,15 @@ class ElementsTarget(TargetKind):
     def insertion_state(self, target: Target, mu: float, site_position: np.ndarray,
                         downrange: np.ndarray, arc: float, plane_normal: np.ndarray):
         """On the target orbit at the argument of latitude ``arc`` beyond the site's."""
-        e = OrbitalElements(target.semi_major_axis, target.eccentricity, target.inclination,
-                            target.raan, target.argument_of_perigee, 0.0)
+        inclination, raan, argp = target.inclination, target.raan, target.argument_of_perigee
+        assert inclination is not None and raan is not None and argp is not None   # read() requires them
         # argument of latitude of the site projected into the target plane
-        node = np.array([math.cos(target.raan), math.sin(target.raan), 0.0])
+        node = np.array([math.cos(raan), math.sin(raan), 0.0])
         in_plane = np.cross(plane_normal, node)
         site_u = math.atan2(np.dot(site_position, in_plane), np.dot(site_position, node))
-        nu = site_u + arc - target.argument_of_perigee
-        r, v = state_from_elements(OrbitalElements(e.semi_major_axis, e.eccentricity, e.inclination,
-                                                   e.raan, e.argument_of_perigee, nu), mu)
+        nu = site_u + arc - argp
+        r, v = state_from_elements(OrbitalElements(target.semi_major_axis, target.eccentricity, inclination,
+                                                   raan, argp, nu), mu)
         return np.asarray(r, float).ravel(), np.asarray(v, float).ravel()
 
 

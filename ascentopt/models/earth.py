@@ -35,7 +35,6 @@ from ..errors import ModelError
 from ..symbolic import as_casadi
 
 
-
 @dataclass(frozen=True)
 class EarthModel:
     """What one Earth model is: the mission loader reads its keys, and :class:`Earth` computes,
@@ -71,6 +70,7 @@ def rotating_models() -> tuple[str, ...]:
 def ellipsoid_models() -> tuple[str, ...]:
     """Names of the models with a flattening, for messages."""
     return tuple(name for name, model in EARTH_MODELS.items() if model.ellipsoid)
+
 
 #: Fixed-point iterations of the geodetic-latitude solution; 4 gives < 1 mm below 1000 km
 #: (each iteration gains about three orders of magnitude at e^2 = 0.0067).

@@ -15,22 +15,20 @@ ties and path limits, then lift-off, linkage, insertion, propellant reserves, se
 parameters. Multipliers are read by label (the defect blocks in phase order), and Ipopt's path,
 so the iteration counts the tests pin, depends on these orders.
 
-Design sensitivities (opt-in, ``build_nlp(..., sensitivities=True)``): per propulsive element, scale
-factors on its dry mass, vacuum Isp and vacuum thrust become NLP variables fixed to 1 by labelled
-equality constraints (``"sensitivity parameter: ... of 'stage 1'"``), so each equality's multiplier is
-d(objective)/d(scale). Isp is scaled at fixed thrust and propellant load (the mass flow falls, the
-element burns longer); thrust at fixed Isp and propellant load (the mass flow rises with the thrust,
-the element burns for less time). The burns of an element are time-dilated accordingly: every phase
-it burns in (fixed durations, duration bounds, and the vertical rise when it lifts off) lasts
-Isp-scale / thrust-scale times its nominal duration; coasts keep theirs. Isp and thrust factors are
-offered for elements that burn alone in each of their phases; dry mass for every element.
+Design sensitivities (``sensitivities=True``): per propulsive element, scale factors on its dry
+mass, vacuum Isp and vacuum thrust become NLP variables fixed to 1 by labelled equalities, so each
+equality's multiplier is d(objective)/d(scale). Isp and thrust are scaled at fixed propellant load
+(and fixed thrust, resp. Isp): the mass flow changes, and every phase the element burns in lasts
+Isp-scale / thrust-scale times its nominal duration (coasts keep theirs). Isp and thrust factors
+are offered for elements that burn alone in each of their phases; dry mass for every element.
 """
 
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING
+from itertools import pairwise
+from typing import TYPE_CHECKING, Any
 
 import casadi as ca
 import numpy as np
@@ -74,14 +72,14 @@ class PhaseBlock:
     name: str
     mesh: Mesh
     tau: np.ndarray
-    states: object           # N_STATES x n, symbolic
-    controls: object         # N_CONTROLS x n, symbolic
-    duration: object         # symbol or float (canonical)
-    start_time: object       # symbol or float (canonical)
+    states: Any           # N_STATES x n, symbolic
+    controls: Any         # N_CONTROLS x n, symbolic
+    duration: Any         # symbol or float (canonical)
+    start_time: Any       # symbol or float (canonical)
     propulsion: Propulsion
     free_duration: bool
     state_scale: np.ndarray            # SI = NLP value * scale (mass scaled per phase)
-    dropped_mass_after: object = 0.0   # jettisoned at the phase end, in lift-off masses
+    dropped_mass_after: Any = 0.0   # jettisoned at the phase end, in lift-off masses
 
 
 @dataclass
@@ -95,8 +93,8 @@ class AscentNLP:
     phases: list[PhaseBlock]
     variables: Variables
     constraints: Constraints
-    objective: object
-    payload: object                      # symbol or float (canonical)
+    objective: Any
+    payload: Any                      # symbol or float (canonical)
     offsets: dict = field(default_factory=dict)
     #: sensitivity parameters (``sensitivities=True``): constraint label -> SensitivityParameter
     parameters: dict = field(default_factory=dict)
@@ -130,7 +128,7 @@ def sensitivity_label(kind: str, element: str) -> str:
 
 def sensitivity_elements(problem: MissionProblem) -> dict[str, tuple[str, ...]]:
     """Element name -> the kinds of sensitivity parameter the NLP offers for it."""
-    out = {}
+    out: dict[str, tuple[str, ...]] = {}
     for element in problem.vehicle.elements:
         alone = all(len(ph.burning) == 1 for ph in problem.phases if element.name in ph.burning)
         burns = any(element.name in ph.burning for ph in problem.phases)
@@ -155,10 +153,10 @@ class _Context:
 class _Design:
     """The variables outside the phases: the payload and the sensitivity scale factors."""
 
-    payload: object                 # symbol (payload free) or float, canonical
+    payload: Any                 # symbol (payload free) or float, canonical
     payload_free: bool
-    liftoff_mass: object            # canonical: the vehicle's with this payload and dry masses
-    scale: dict[tuple[str, str], object] = field(default_factory=dict)   # (kind, element) -> symbol
+    liftoff_mass: Any            # canonical: the vehicle's with this payload and dry masses
+    scale: dict[tuple[str, str], Any] = field(default_factory=dict)   # (kind, element) -> symbol
     parameters: dict[str, SensitivityParameter] = field(default_factory=dict)
 
 
@@ -169,10 +167,10 @@ class _Ascent:
     blocks: list[PhaseBlock] = field(default_factory=list)
     #: per phase (p, settings, mapped outputs, points); None once a call has scaled inputs
     calls: list | None = field(default_factory=list)
-    start_time: object = 0.0        # nominal NLP time at the next phase's start
-    elapsed: object = 0.0           # real time: start_time unless sensitivity factors dilate a burn
-    regularization: object = 0
-    burned: dict[str, object] = field(default_factory=dict)    # propellant burned per element
+    start_time: Any = 0.0        # nominal NLP time at the next phase's start
+    elapsed: Any = 0.0           # real time: start_time unless sensitivity factors dilate a burn
+    regularization: Any = 0
+    burned: dict[str, Any] = field(default_factory=dict)    # propellant burned per element
 
 
 def build_nlp(problem: MissionProblem, dynamics: PointMassDynamics, transcription: Transcription,
@@ -243,7 +241,7 @@ def _transcribe_phase(c: _Context, design: _Design, ascent: _Ascent, p: int, pha
     X = c.V.add(f"states[{p}]", (N_STATES, tau.size), *_state_bounds(c, design, masses))
     U = c.V.add(f"controls[{p}]", (N_CONTROLS, tau.size), *_control_bounds(c, p, phase, propulsion, tau))
     T = c.units.time
-    if phase.fixed:
+    if phase.duration is not None:      # a fixed duration
         duration = phase.duration / T
     else:
         duration = c.V.add(f"duration[{p}]", (1, 1), phase.min_duration / T, phase.max_duration / T)[0]
@@ -266,8 +264,7 @@ def _state_bounds(c: _Context, design: _Design, masses: tuple[float, float]):
     """Boxes on the states, in the phase's scaling: generous on position and velocity, and a phase
     cannot end lighter than a full-throttle burn of its longest duration."""
     M, fixed_payload = c.units.mass, c.problem.vehicle.payload_mass
-    ms = masses[0] / M
-    start_mass_max = masses[0] / M
+    start_mass_max = ms = masses[0] / M
     end_mass_min = masses[1] / M
     if design.payload_free:      # the file's payload is only the first guess
         start_mass_max += (c.problem.vehicle.liftoff_mass - fixed_payload) / M
@@ -310,7 +307,7 @@ def _phase_dynamics(c: _Context, design: _Design, ascent: _Ascent, p: int, phase
     phase_settings = point_settings(c.dynamics, propulsion, c.units, state_scale)
     settings = ca.repmat(ca.DM(phase_settings), 1, n)
     solo = phase.burning[0] if len(phase.burning) == 1 else None
-    if ("thrust", solo) in design.scale:
+    if solo is not None and ("thrust", solo) in design.scale:
         # thrust x k_T, mass flow x k_T / k_I: the point function's throttle carries k_T (thrust
         # and flow), the mass rate is divided by k_I, and the phase is dilated by k_I / k_T
         # (nominal time in the NLP: the same propellant burns in k_I / k_T times as long)
@@ -348,7 +345,7 @@ def _jettisoned_mass(c: _Context, design: _Design, ascent: _Ascent, phase: Phase
         for name in phase.burning:
             share = vehicle.element(name).mass_flow / propulsion.mass_flow
             ascent.burned[name] = ascent.burned.get(name, 0) + share * used
-    dropped = 0
+    dropped: Any = 0
     for name in phase.jettison:
         if ("dry_mass", name) in design.scale:
             dropped = dropped + design.scale[("dry_mass", name)] * vehicle.dropped_mass(name) / M
@@ -375,7 +372,7 @@ def _add_liftoff_conditions(c: _Context, first: PhaseBlock, launch_state: tuple,
 
 def _add_linkage(c: _Context, blocks: list[PhaseBlock]) -> None:
     """Time, position, velocity and attitude continuous between phases; the mass drops by the jettison."""
-    for a, b in zip(blocks[:-1], blocks[1:]):
+    for a, b in pairwise(blocks):
         # in b's scaling: x_b(0) = x_a(end) * scale_a / scale_b, the mass less the jettison
         ratio = ca.DM(a.state_scale / b.state_scale)
         jump = ca.vertcat(ca.DM.zeros(6, 1), -a.dropped_mass_after * c.units.mass / b.state_scale[6],
@@ -383,7 +380,7 @@ def _add_linkage(c: _Context, blocks: list[PhaseBlock]) -> None:
         c.G.add(f"linkage '{a.name}' -> '{b.name}'", b.states[:, 0] - a.states[:, -1] * ratio - jump)
 
 
-def _add_insertion_conditions(c: _Context, last: PhaseBlock, burned: dict[str, object]) -> None:
+def _add_insertion_conditions(c: _Context, last: PhaseBlock, burned: dict[str, Any]) -> None:
     """The target's conditions on the final state, then the flight-performance reserves (mission
     key ``propellant_reserve_kg``: the plan burns at most the load less the reserve)."""
     target = c.problem.target

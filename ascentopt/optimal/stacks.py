@@ -5,6 +5,8 @@ label read). Blocks keep the order they were added in.
 
 from __future__ import annotations
 
+from typing import Any
+
 import casadi as ca
 import numpy as np
 
@@ -14,7 +16,7 @@ class Variables:
 
     def __init__(self, kind=ca.MX):
         self.kind = kind
-        self.blocks: list[tuple[str, object, np.ndarray, np.ndarray]] = []
+        self.blocks: list[tuple[str, Any, np.ndarray, np.ndarray]] = []
 
     def add(self, name: str, shape: tuple[int, int], lower, upper):
         sym = self.kind.sym(name, shape[0] * shape[1])
@@ -48,7 +50,7 @@ class Constraints:
 
     def __init__(self, kind=ca.MX):
         self.kind = kind
-        self.exprs: list = []
+        self.exprs: list[Any] = []
         self.lower: list[np.ndarray] = []
         self.upper: list[np.ndarray] = []
         self.labels: list[tuple[str, int]] = []

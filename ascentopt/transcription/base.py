@@ -82,7 +82,7 @@ class Transcription(ABC):
     name: str = ""
 
     @classmethod
-    def from_settings(cls, degree: int = 3) -> "Transcription":
+    def from_settings(cls, degree: int = 3) -> Transcription:
         """An instance for the mission's ``[solver]`` settings (``radau_degree`` is ``degree``)."""
         return cls()
 

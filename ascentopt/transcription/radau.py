@@ -52,7 +52,7 @@ class LegendreGaussRadau(Transcription):
         self.degree = degree
 
     @classmethod
-    def from_settings(cls, degree: int = 3) -> "LegendreGaussRadau":
+    def from_settings(cls, degree: int = 3) -> LegendreGaussRadau:
         return cls(degree)
 
     def points(self, mesh: Mesh) -> np.ndarray:
