@@ -11,7 +11,6 @@ from .launch import phase_propulsion
 from .problem import MissionProblem
 
 
-
 @dataclass(frozen=True)
 class PhaseSummary:
     name: str
