@@ -4,14 +4,18 @@ optimizer's results and the forward simulators."""
 from __future__ import annotations
 
 import math
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from ..constants import G0
 from ..orbit import flight_path_angle
 
+if TYPE_CHECKING:
+    from .problem import MissionProblem
 
-def phase_series(problem, dynamics, propulsion, times, states, controls,
+
+def phase_series(problem: MissionProblem, dynamics, propulsion, times, states, controls,
                  outputs: dict | None = None) -> dict[str, np.ndarray]:
     """Series named as in :data:`ascentopt.results.SERIES_UNITS` for one phase; ``outputs``: the
     model's path outputs at the samples when the caller has them (an NLP solution does), else

@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import replace
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -24,6 +25,9 @@ from ..mission.launch import launch_geometry, launched_at
 from ..orbit import launch_azimuth, launch_azimuth_rotating
 from ..trajectory import PhaseTrajectory, TrajectoryGuess, trajectory_guess
 from .ipopt import is_converged
+
+if TYPE_CHECKING:
+    from ..mission.problem import MissionProblem
 
 #: inclination error (rad) at which the azimuth iteration stops (5.7e-8 deg)
 INCLINATION_TOLERANCE = 1e-9
@@ -35,13 +39,13 @@ MAX_AZIMUTH_STEP = math.radians(5.0)
 STEP_HALVINGS = 2
 
 
-def steers_without_yaw(problem) -> bool:
+def steers_without_yaw(problem: MissionProblem) -> bool:
     """A free azimuth and ``yaw_steering = false``: solved by :func:`solve_planar_for_inclination`."""
     site = problem.launch_site
     return site.azimuth is None and not site.yaw_steering
 
 
-def planar_problem(problem, azimuth: float):
+def planar_problem(problem: MissionProblem, azimuth: float):
     """``problem`` launched at ``azimuth`` (rad), yaw held at zero, inclination left free."""
     return replace(launched_at(problem, azimuth), target=replace(problem.target, inclination=None))
 
@@ -67,7 +71,7 @@ def _inclination_slope(inclination: float, azimuth: float, latitude: float) -> f
     return -math.cos(latitude) * math.cos(azimuth) / max(math.sin(inclination), 1e-6)
 
 
-def solve_planar_for_inclination(problem, solve, guess=None, **options):
+def solve_planar_for_inclination(problem: MissionProblem, solve, guess=None, **options):
     """The optimal planar ascent of ``problem`` at the launch azimuth that reaches its target
     inclination (see the module docstring). ``solve`` is :func:`ascentopt.optimal.solve.solve`,
     ``options`` its keyword options. Returns its :class:`AscentResult` with ``launch_azimuth`` set,
@@ -115,7 +119,7 @@ def solve_planar_for_inclination(problem, solve, guess=None, **options):
                    f"{math.degrees(result.insertion.inclination):.6f} deg, target {math.degrees(wanted):.6f} deg")
 
 
-def _step(problem, result, old_azimuth, new_azimuth, solve, launch_geometry, options):
+def _step(problem: MissionProblem, result, old_azimuth, new_azimuth, solve, launch_geometry, options):
     old_frame, _ = launch_geometry(planar_problem(problem, old_azimuth))
     new_frame, _ = launch_geometry(planar_problem(problem, new_azimuth))
     guess = turned_guess(result, old_frame, new_frame)
@@ -127,7 +131,7 @@ def _step(problem, result, old_azimuth, new_azimuth, solve, launch_geometry, opt
     return following
 
 
-def _finish(problem, steps, azimuth, solved, failure):
+def _finish(problem: MissionProblem, steps, azimuth, solved, failure):
     """One result for the whole iteration: the last solve, with every step's cost and history."""
     last = solved if solved is not None else steps[-1]
     history = []

@@ -14,6 +14,7 @@ full-throttle burns, and the body axis follows the velocity (vertical at lift-of
 from __future__ import annotations
 
 import math
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -21,11 +22,14 @@ from ..frames import pitch_yaw_from_body_axes
 from ..mission.targets import TARGET_KINDS
 from ..trajectory import PhaseTrajectory, TrajectoryGuess
 
+if TYPE_CHECKING:
+    from ..mission.problem import MissionProblem
+
 #: share of a free coast's range [min, max] used as its guessed duration
 _COAST_GUESS_SHARE = 0.25
 
 
-def guess_durations(problem) -> list[float]:
+def guess_durations(problem: MissionProblem) -> list[float]:
     out = []
     for phase in problem.phases:
         if phase.fixed:
@@ -41,14 +45,14 @@ def _unit(v):
     return v / np.linalg.norm(v)
 
 
-def _insertion_state(problem, r0, downrange_dir, arc: float, plane_normal):
+def _insertion_state(problem: MissionProblem, r0, downrange_dir, arc: float, plane_normal):
     """A state on the target orbit about ``arc`` radians downrange of the site."""
     target = problem.target
     return TARGET_KINDS[target.kind].insertion_state(target, problem.earth.mu, r0, downrange_dir, arc,
                                                      plane_normal)
 
 
-def default_guess(problem, launch_state, launch_frame, samples_per_phase: int = 41) -> TrajectoryGuess:
+def default_guess(problem: MissionProblem, launch_state, launch_frame, samples_per_phase: int = 41) -> TrajectoryGuess:
     """Interpolated pad-to-orbit guess (see module docstring). ``launch_frame``: columns X_L (up),
     Y_L, Z_L (downrange) in ECI."""
     r0, v0 = (np.asarray(x, float).ravel() for x in launch_state)

@@ -55,7 +55,7 @@ if TYPE_CHECKING:
 COARSE_INTERVALS = 10
 
 
-def initial_meshes(problem, intervals: int) -> list[Mesh]:
+def initial_meshes(problem: MissionProblem, intervals: int) -> list[Mesh]:
     meshes = []
     rise = problem.launch_site.vertical_rise_time
     for p, phase in enumerate(problem.phases):
@@ -173,7 +173,7 @@ class _Run:
         return getattr(self.last, name)
 
 
-def _warm_up(problem, context: _Context, meshes, guess, progress) -> _Round | None:
+def _warm_up(problem: MissionProblem, context: _Context, meshes, guess, progress) -> _Round | None:
     """From an interpolated or simulated guess: a coarse mesh, and no angle-of-attack limits
     (state constraints on the attitude, which such a guess may violate wildly). Ipopt converges
     on that easy problem in a few dozen iterations; its solution (returned, None if it failed,
@@ -196,7 +196,7 @@ def _warm_up(problem, context: _Context, meshes, guess, progress) -> _Round | No
     return None
 
 
-def _refinement_rounds(problem, context: _Context, meshes, guess, progress, refine: bool,
+def _refinement_rounds(problem: MissionProblem, context: _Context, meshes, guess, progress, refine: bool,
                        first_options: dict, previous: SolutionDuals | None = None) -> _Run:
     """Solve on ``meshes`` from ``guess`` (and the multipliers ``previous``, of the warm-up or a
     warm start); re-integrate; refine and re-solve until accurate."""
@@ -261,7 +261,7 @@ class _Round:
         return sum(len(p.tau) for p in self.phases)
 
 
-def _solve_round(problem, context: _Context, meshes, guess, options: dict, sensitivities: bool | None = None,
+def _solve_round(problem: MissionProblem, context: _Context, meshes, guess, options: dict, sensitivities: bool | None = None,
                  previous: SolutionDuals | None = None) -> _Round:
     """Build and solve the NLP on ``meshes`` from ``guess``; with ``previous`` (the multipliers of
     another round, on other meshes) its multipliers are carried over
@@ -301,7 +301,7 @@ def _solve_round(problem, context: _Context, meshes, guess, options: dict, sensi
                   t1 - t0, t2 - t1)
 
 
-def _has_attitude_limits(problem) -> bool:
+def _has_attitude_limits(problem: MissionProblem) -> bool:
     return problem.atmosphere_kind != "none" and (problem.path.max_alpha is not None
                                                   or problem.path.max_q_alpha is not None)
 
@@ -356,7 +356,7 @@ def _phase_solutions(nlp, w) -> tuple[list[PhaseSolution], list[PhaseModel]]:
     return phases, models
 
 
-def _verdict(problem, nlp, g, status, converged, accuracy, rounds):
+def _verdict(problem: MissionProblem, nlp, g, status, converged, accuracy, rounds):
     if not converged:
         return _failure_message(problem, nlp, g, status), False
     settings = problem.solver
@@ -371,7 +371,7 @@ def _verdict(problem, nlp, g, status, converged, accuracy, rounds):
             f"{accuracy['insertion_velocity_error_m_s']:.3g} m/s at insertion"), True
 
 
-def _failure_message(problem, nlp, g, status) -> str:
+def _failure_message(problem: MissionProblem, nlp, g, status) -> str:
     lower = np.concatenate(nlp.constraints.lower)
     upper = np.concatenate(nlp.constraints.upper)
     violation = np.maximum(np.maximum(lower - g, g - upper), 0.0)
@@ -393,7 +393,7 @@ def _failure_message(problem, nlp, g, status) -> str:
     return f"no optimal ascent: {reason}.{context}"
 
 
-def _assemble(problem, run: _Round, success: bool, message: str, progress: _Progress, accuracy: dict,
+def _assemble(problem: MissionProblem, run: _Round, success: bool, message: str, progress: _Progress, accuracy: dict,
               scheme) -> AscentResult:
     from ..mission.series import phase_series
     nlp, phases = run.nlp, run.phases
@@ -420,7 +420,7 @@ def _assemble(problem, run: _Round, success: bool, message: str, progress: _Prog
         duals=run.duals, sensitivities=_parameter_sensitivities(problem, nlp, multipliers))
 
 
-def _parameter_sensitivities(problem, nlp, multipliers) -> dict[str, ParameterSensitivity]:
+def _parameter_sensitivities(problem: MissionProblem, nlp, multipliers) -> dict[str, ParameterSensitivity]:
     """d(objective in mission units)/d(scale factor) per sensitivity parameter, from the multipliers
     of the equalities ``scale - 1 = 0``. With CasADi's Lagrangian f + lam' g, the optimal canonical
     objective f* moves by -lam per unit of scale; the mission objective is -f* M for the
@@ -433,7 +433,7 @@ def _parameter_sensitivities(problem, nlp, multipliers) -> dict[str, ParameterSe
             for label, p in nlp.parameters.items()}
 
 
-def _objective_value(problem, phases, payload) -> float:
+def _objective_value(problem: MissionProblem, phases, payload) -> float:
     """The objective in mission units: kg for mass objectives, s for time."""
     last = phases[-1]
     solved = AscentQuantities(
@@ -464,7 +464,7 @@ def _multipliers_by_label(nlp, lam) -> dict[str, object]:
     return out
 
 
-def _margins(problem, phases: list[PhaseResult]) -> dict[str, float]:
+def _margins(problem: MissionProblem, phases: list[PhaseResult]) -> dict[str, float]:
     limits = problem.path
     def peak(name):
         return max(float(np.max(p.series[name])) for p in phases)

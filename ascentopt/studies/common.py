@@ -29,7 +29,7 @@ if TYPE_CHECKING:
 
 # -- mission variants --------------------------------------------------------------------------
 
-def element_index(problem, name: str) -> tuple[str, int]:
+def element_index(problem: MissionProblem, name: str) -> tuple[str, int]:
     """("stages" | "boosters", index) of the propulsive element ``name``."""
     for group in ("stages", "boosters"):
         for i, element in enumerate(getattr(problem.vehicle, group)):
@@ -39,7 +39,7 @@ def element_index(problem, name: str) -> tuple[str, int]:
     raise ProblemError("element", f'"{name}" is not a stage or booster of {problem.name} (known: {known})')
 
 
-def with_element(problem, name: str, element):
+def with_element(problem: MissionProblem, name: str, element):
     """``problem`` with the propulsive element ``name`` replaced by ``element``."""
     group, i = element_index(problem, name)
     items = list(getattr(problem.vehicle, group))
@@ -62,7 +62,7 @@ def sized_stage(element, wet_mass: float, propellant_fraction: float | None = No
     return replace(element, dry_mass=wet_mass - propellant, propellant_mass=propellant, engine=engine)
 
 
-def check_liftoff(problem, option: str) -> None:
+def check_liftoff(problem: MissionProblem, option: str) -> None:
     """The mission reader's lift-off thrust-to-weight rule, for a variant built by a study."""
     thrust, weight = problem.liftoff_thrust_and_weight()
     if thrust <= weight:
@@ -70,7 +70,7 @@ def check_liftoff(problem, option: str) -> None:
                                    f"weight {weight / 1e3:.1f} kN (thrust-to-weight {thrust / weight:.2f})")
 
 
-def circular_target(problem, altitude: float, inclination: float | None):
+def circular_target(problem: MissionProblem, altitude: float, inclination: float | None):
     """``problem`` aimed at a circular orbit of ``altitude`` (m) and ``inclination`` (rad; None:
     free, which needs the site's azimuth). With an inclination the launch azimuth is freed."""
     from ..mission.problem import Target
@@ -91,7 +91,7 @@ def circular_target(problem, altitude: float, inclination: float | None):
     return replace(problem, launch_site=site, target=Target("circular", radius, radius, inclination))
 
 
-def propellant_margin(problem, result) -> float | None:
+def propellant_margin(problem: MissionProblem, result) -> float | None:
     """Propellant left at insertion (kg): final mass less the attached dry masses and payload."""
     if not result.success:
         return None

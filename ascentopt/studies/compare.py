@@ -14,6 +14,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field, replace
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -21,6 +22,9 @@ from ..engineering.loss_budget import delta_v_budget
 from ..errors import ProblemError
 from ..jsonio import write_json
 from ..mission.objectives import OBJECTIVES
+
+if TYPE_CHECKING:
+    from ..mission.problem import MissionProblem
 
 #: time series overlaid in the comparison figure: (name, factor, label)
 PANELS = (("altitude", 1e-3, "altitude [km]"), ("inertial_speed", 1.0, "inertial speed [m/s]"),
@@ -113,7 +117,7 @@ def _peaks(phases) -> dict:
             "max_alpha_deg": peak("alpha", q > 1e3)}
 
 
-def _insertion_error(problem, insertion) -> dict:
+def _insertion_error(problem: MissionProblem, insertion) -> dict:
     target = problem.target
     radius = target.insertion_radius or target.perigee_radius
     speed = math.sqrt(problem.earth.mu * (2 / radius - 1 / target.semi_major_axis))
@@ -122,7 +126,7 @@ def _insertion_error(problem, insertion) -> dict:
             "flight_path_angle_deg": math.degrees(insertion.flight_path_angle)}
 
 
-def _outcome(name, problem, phases, insertion, payload, reached, source) -> MethodOutcome:
+def _outcome(name, problem: MissionProblem, phases, insertion, payload, reached, source) -> MethodOutcome:
     return MethodOutcome(name, True, reached_orbit=reached, payload_kg=payload,
                          propellant_margin_kg=problem.propellant_left(insertion.mass, payload),
                          final_mass_kg=insertion.mass,
@@ -131,7 +135,7 @@ def _outcome(name, problem, phases, insertion, payload, reached, source) -> Meth
                          phases=phases)
 
 
-def compare(problem) -> Comparison:
+def compare(problem: MissionProblem) -> Comparison:
     from ..engineering.closed_loop import fly_closed_loop
     from ..engineering.newton import design_newton
     from ..optimal.solve import solve

@@ -27,6 +27,7 @@ from __future__ import annotations
 import math
 import time
 from dataclasses import dataclass, field, replace
+from typing import TYPE_CHECKING
 
 from ..constants import G0
 from ..errors import ProblemError
@@ -40,6 +41,9 @@ from .common import (
     with_element,
     write_outputs,
 )
+
+if TYPE_CHECKING:
+    from ..mission.problem import MissionProblem
 
 #: Table 5.2: fraction -> stack masses at ignition (stage 1, 2, 3 with payload), kg
 TABLE_5_2 = {0.85: (15000.0, 4000.0, 600.0), 0.80: (42000.0, 9000.0, 600.0), 0.75: (80000.0, 20000.0, 600.0)}
@@ -77,7 +81,7 @@ def table_5_2_problem(template, fraction: float, stacks: tuple[float, float, flo
     return out
 
 
-def stage_3_fix(problem, fraction: float | None = None, isp: float | None = None):
+def stage_3_fix(problem: MissionProblem, fraction: float | None = None, isp: float | None = None):
     """``problem`` with its last stage's propellant fraction (of its stack, payload included) or
     vacuum Isp changed; its stack mass and burn time kept (thrust from propellant / burn time)."""
     stage = problem.vehicle.stages[-1]
@@ -224,7 +228,7 @@ class FractionStudy:
         return write_outputs(directory, "fractions", self.to_dict(), self.to_markdown(), self.figure)
 
 
-def _fly_law(case: FractionCase, problem) -> None:
+def _fly_law(case: FractionCase, problem: MissionProblem) -> None:
     from ..engineering.closed_loop import fly_closed_loop
     try:
         law = fly_closed_loop(problem)
@@ -241,7 +245,7 @@ def _fly_law(case: FractionCase, problem) -> None:
         case.law_speed_short_m_s = max(circular - law.insertion.speed, 0.0)
 
 
-def _max_payload(problem, guess=None):
+def _max_payload(problem: MissionProblem, guess=None):
     return solve_warm(replace(problem, objective="max-payload"), guess=guess)
 
 

@@ -29,11 +29,15 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass, field, replace
+from typing import TYPE_CHECKING
 
 from ..errors import ProblemError
 from ..mission.objectives import OBJECTIVES
 from ..optimal.nlp import SENSITIVITY_KINDS
 from .common import guess_of, markdown_table, meshes_of, with_element, write_outputs
+
+if TYPE_CHECKING:
+    from ..mission.problem import MissionProblem
 
 #: display units: kind -> (unit of the quantity, its SI factor, words)
 DISPLAY = {"dry_mass": ("kg", 1.0, "dry mass"), "isp": ("s", 1.0, "vacuum Isp"),
@@ -44,7 +48,7 @@ DEFAULT_STEP = 1e-3
 TOLERANCE = 0.02
 
 
-def perturbed(problem, kind: str, element: str, factor: float):
+def perturbed(problem: MissionProblem, kind: str, element: str, factor: float):
     """``problem`` with ``kind`` ("dry_mass" | "isp" | "thrust") of ``element`` times ``factor``,
     holding what the module docstring says (the burns of an Isp or thrust change are time-dilated)."""
     e = problem.vehicle.element(element)
@@ -206,7 +210,7 @@ def _objective_unit(kind: str) -> str:
     return OBJECTIVES[kind].unit
 
 
-def sensitivity_study(problem, elements: list[str] | None = None, kinds: list[str] | None = None,
+def sensitivity_study(problem: MissionProblem, elements: list[str] | None = None, kinds: list[str] | None = None,
                       step: float = DEFAULT_STEP, check: bool = True, progress=None,
                       base=None) -> SensitivityStudy:
     """Sensitivities of ``problem``'s optimum to each element's dry mass, Isp and thrust.

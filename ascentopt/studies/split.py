@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass, field, replace
+from typing import TYPE_CHECKING
 
 from ..errors import ProblemError
 from ..mission.objectives import OBJECTIVES
@@ -40,6 +41,9 @@ from .common import (
     write_outputs,
 )
 
+if TYPE_CHECKING:
+    from ..mission.problem import MissionProblem
+
 #: the search mesh meets the mission's mesh tolerances divided by this at the best grid point
 SEARCH_MESH_FACTOR = 10.0
 #: the thesis's shares of the upper stack (stages 2 + 3 with the payload), Table 3.1
@@ -50,18 +54,18 @@ THESIS_TABLE_3_1 = {0.15: (1316, 48.3, 356600), 0.20: (1198, 42.5, 348500), 0.25
                     0.30: (728, 31.0, 333200), 0.35: (336, 24.6, 339300)}
 
 
-def upper_stack_mass(problem) -> float:
+def upper_stack_mass(problem: MissionProblem) -> float:
     """Mass above stage 2 at lift-off: the stages from 3 up, jettisonables and the payload, kg."""
     stages = problem.vehicle.stages
     return problem.vehicle.liftoff_mass - stages[0].mass - stages[1].mass
 
 
-def share_of(problem) -> float:
+def share_of(problem: MissionProblem) -> float:
     """Share of the lift-off mass above stage 1 (stages 2.. with the payload)."""
     return 1.0 - problem.vehicle.stages[0].mass / problem.vehicle.liftoff_mass
 
 
-def split_problem(problem, share: float):
+def split_problem(problem: MissionProblem, share: float):
     """``problem`` with ``share`` of its lift-off mass in stage 2 and above (see the module
     docstring: lift-off mass, upper stack, propellant fractions, Isp and burn times are kept)."""
     if problem.vehicle.boosters or len(problem.vehicle.stages) < 2:
@@ -209,7 +213,7 @@ class SplitStudy:
         return write_outputs(directory, "split", self.to_dict(), self.to_markdown(), self.figure)
 
 
-def _point(problem, share, role, solved: Solved) -> SplitPoint:
+def _point(problem: MissionProblem, share, role, solved: Solved) -> SplitPoint:
     r = solved.result
     s1, s2 = problem.vehicle.stages[:2]
     thrust, weight = problem.liftoff_thrust_and_weight()
@@ -219,7 +223,7 @@ def _point(problem, share, role, solved: Solved) -> SplitPoint:
                       "" if r.success else r.message)
 
 
-def stage_split_study(problem, shares=THESIS_SHARES, optimise: bool = True, xatol: float = 5e-4,
+def stage_split_study(problem: MissionProblem, shares=THESIS_SHARES, optimise: bool = True, xatol: float = 5e-4,
                       progress=None) -> SplitStudy:
     """Optimal objective versus the share of stages 2+ (see the module docstring).
 
