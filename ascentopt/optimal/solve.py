@@ -56,11 +56,13 @@ COARSE_INTERVALS = 10
 
 
 def initial_meshes(problem: MissionProblem, intervals: int) -> list[Mesh]:
+    """Uniform starting meshes, ``intervals`` per burn (half, at least 4, per coast); the first
+    phase has a break at the end of the vertical rise when its duration is fixed."""
     meshes = []
     rise = problem.launch_site.vertical_rise_time
     for p, phase in enumerate(problem.phases):
-        breaks = ()
-        if p == 0 and rise > 0 and phase.fixed:
+        breaks: tuple[float, ...] = ()
+        if p == 0 and rise > 0 and phase.duration is not None:
             breaks = (rise / phase.duration,)
         count = intervals if not phase.is_coast else max(4, intervals // 2)
         meshes.append(Mesh.uniform(count, breaks))
