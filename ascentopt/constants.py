@@ -16,7 +16,8 @@ WGS84_J2 = 1.08262998905e-3
 #: Mean Earth radius used by the thesis's spherical model (IUGG mean radius R1), m.
 MEAN_EARTH_RADIUS = 6371008.8
 
-#: Universal gas constant and sea-level molar mass of air, U.S. Standard Atmosphere 1976 (NOAA-S/T 76-1562, Table 2 / eq. 1).
+#: Universal gas constant and sea-level molar mass of air, U.S. Standard Atmosphere 1976
+#: (NOAA-S/T 76-1562, Table 2 / eq. 1).
 US76_GAS_CONSTANT = 8.31432e3     # N m / (kmol K)
 US76_SEA_LEVEL_MOLAR_MASS = 28.9644  # kg / kmol
 US76_GAMMA = 1.40

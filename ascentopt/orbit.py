@@ -334,7 +334,8 @@ def apsides_residuals(position, velocity, mu, perigee_radius, apogee_radius, inc
     _check_positive("apsides_residuals: perigee_radius", perigee_radius)
     if isinstance(perigee_radius, (int, float)) and isinstance(apogee_radius, (int, float)) \
             and apogee_radius < perigee_radius:
-        raise ModelError(f"apsides_residuals: apogee_radius {apogee_radius} m is below perigee_radius {perigee_radius} m")
+        raise ModelError(f"apsides_residuals: apogee_radius {apogee_radius} m is below "
+                         f"perigee_radius {perigee_radius} m")
     r = as_column_vector(position)
     v = as_column_vector(velocity)
     radius_sum = perigee_radius + apogee_radius

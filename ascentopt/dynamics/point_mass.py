@@ -28,7 +28,6 @@ a (alpha) total angle of attack; x_b body axis; omega Earth rotation vector.
 
 from __future__ import annotations
 
-import functools
 from dataclasses import dataclass
 
 import casadi as ca
@@ -99,6 +98,7 @@ class PointMassDynamics:
         self.reference_area = reference_area
         self.launch_frame = (launch_frame if isinstance(launch_frame, ca.SX)
                              else ca.DM(np.asarray(launch_frame, dtype=float)))
+        self._outputs_functions: dict[Propulsion, ca.Function] = {}
 
     # -- pieces -----------------------------------------------------------------------------
     def body_axis(self, pitch, yaw):
@@ -157,9 +157,15 @@ class PointMassDynamics:
         return xdot, outputs
 
     # -- compiled functions (built once per propulsion setting) ------------------------------
-    @functools.lru_cache(maxsize=64)
     def outputs_function(self, propulsion: Propulsion) -> ca.Function:
-        x = ca.SX.sym("x", N_STATES)
-        u = ca.SX.sym("u", N_CONTROLS)
-        out = self.path_outputs(x, u, propulsion)
-        return ca.Function("outputs", [x, u], list(out.values()), ["x", "u"], list(out.keys()))
+        """(x, u) -> the path outputs, by name, for ``propulsion`` (built once per setting)."""
+        function = self._outputs_functions.get(propulsion)
+        if function is None:
+            x = ca.SX.sym("x", N_STATES)
+            u = ca.SX.sym("u", N_CONTROLS)
+            out = self.path_outputs(x, u, propulsion)
+            function = ca.Function("outputs", [x, u], list(out.values()), ["x", "u"], list(out.keys()))
+            if len(self._outputs_functions) >= 64:      # bounded, as the lru_cache it replaces
+                self._outputs_functions.clear()
+            self._outputs_functions[propulsion] = function
+        return function

@@ -75,8 +75,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..mission.launch import launch_geometry
 from ..errors import ProblemError
+from ..mission.launch import launch_geometry
 
 __all__ = [
     "THESIS_TABLE_4_1", "THESIS_GAMMA_RATE_BURN", "THESIS_GAMMA_RATE_COAST",

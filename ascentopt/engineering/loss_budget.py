@@ -45,8 +45,6 @@ from ..mission.launch import launch_geometry, make_dynamics, phase_propulsion
 
 __all__ = ["DeltaVBudget", "delta_v_budget", "FRAMES"]
 
-_trapezoid = getattr(np, "trapezoid", None) or np.trapz   # numpy < 2 has only trapz
-
 FRAMES = ("inertial", "earth-relative")
 #: below this speed (m/s) the velocity direction is taken as the body axis (lift-off)
 _REST_SPEED = 1e-3
@@ -179,7 +177,7 @@ def delta_v_budget(source, problem=None, frame: str = "inertial") -> DeltaVBudge
         row = {"phase": phase.name, "start_time_s": float(times[0]), "end_time_s": float(times[-1]),
                "speed_change_m_s": float(speed[-1] - speed[0])}
         for k, name in enumerate(TERMS):
-            value = float(_trapezoid(values[k], times)) if times.size > 1 else 0.0
+            value = float(np.trapezoid(values[k], times)) if times.size > 1 else 0.0
             totals[name] += value
             row[f"{name}_m_s"] = value
         rows.append(row)

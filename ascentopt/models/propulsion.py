@@ -24,8 +24,8 @@ All functions accept floats, numpy arrays and CasADi symbols for ``ambient_press
 from __future__ import annotations
 
 import math
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
-from typing import Iterable, Sequence
 
 import casadi
 
@@ -122,7 +122,7 @@ class Engine:
     @classmethod
     def from_isp_and_burn(cls, propellant_mass: float, burn_time: float, vacuum_isp: float,
                           exit_area: float = 0.0, throttle_min: float = 1.0,
-                          throttle_max: float = 1.0) -> "Engine":
+                          throttle_max: float = 1.0) -> Engine:
         """Engine burning ``propellant_mass`` kg in ``burn_time`` s at full throttle:
         ``vacuum_thrust = g0 Isp m_prop / t_burn`` (eq. 2.28 with m_dot = m_prop/t_burn)."""
         mass = _number("propellant_mass", propellant_mass)

@@ -17,17 +17,20 @@ collocation point (12 inputs) otherwise holds 60 spline calls, with the anchors 
 
 from __future__ import annotations
 
+from contextvars import ContextVar
 from dataclasses import dataclass
 
 import casadi as ca
 
-_active: "SplineProxies | None" = None
+#: the :class:`SplineProxies` context recording proxies, set only by its ``with`` block
+_active: ContextVar[SplineProxies | None] = ContextVar("ascentopt_spline_proxies", default=None)
 
 
 def call_spline(function: ca.Function, argument):
     """``function(argument)``, or its second-order proxy inside :class:`SplineProxies`."""
-    if _active is not None and isinstance(argument, ca.SX):
-        return _active.proxy(function, argument)
+    proxies = _active.get()
+    if proxies is not None and isinstance(argument, ca.SX):
+        return proxies.proxy(function, argument)
     return function(argument)
 
 
@@ -52,19 +55,17 @@ class SplineProxies:
     """Context: :func:`call_spline` records second-order proxies; :meth:`anchor_values` then
     gives the expressions the anchor symbols stand for."""
 
-    def __init__(self):
+    def __init__(self) -> None:
         self.anchors: list[_Anchor] = []
 
-    def __enter__(self) -> "SplineProxies":
-        global _active
-        if _active is not None:
+    def __enter__(self) -> SplineProxies:
+        if _active.get() is not None:
             raise RuntimeError("SplineProxies contexts do not nest")
-        _active = self
+        _active.set(self)
         return self
 
-    def __exit__(self, *exc) -> None:
-        global _active
-        _active = None
+    def __exit__(self, *exc: object) -> None:
+        _active.set(None)
 
     def proxy(self, function: ca.Function, argument: ca.SX) -> ca.SX:
         n_in, n_out = argument.numel(), function.numel_out(0)

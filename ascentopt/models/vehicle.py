@@ -10,8 +10,8 @@ and fairing as a cone-like block at the nose.
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import Mapping
 
 from .propulsion import Engine
 

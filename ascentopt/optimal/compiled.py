@@ -27,8 +27,8 @@ import shutil
 import subprocess
 import tempfile
 import warnings
+from collections.abc import Callable
 from pathlib import Path
-from typing import Callable
 
 import casadi as ca
 
@@ -36,7 +36,8 @@ import casadi as ca
 #: 30 % slower to compile and no faster to run (measured on the thesis vehicle's Hessian)
 _FLAGS = ("-O1", "-shared", "-fPIC")
 _TIMEOUT_S = 300
-_warned = False
+#: the warning given (once per process: the first reason the derivatives run uncompiled)
+_warned: set[str] = set()
 
 
 def enabled() -> bool:
@@ -63,11 +64,10 @@ def _compiler() -> str | None:
 
 
 def _warn(message: str) -> None:
-    global _warned
     if not _warned:
         warnings.warn(f"ascentopt: {message}; the NLP derivatives run uncompiled (slower, same results)",
                       RuntimeWarning, stacklevel=3)
-        _warned = True
+        _warned.add(message)
 
 
 def compiled(key: str, names: list[str], build: Callable[[], list[ca.Function]]) -> list[ca.Function]:

@@ -29,25 +29,28 @@ what it saves.
 
 from __future__ import annotations
 
-import sys
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING, ClassVar
 
 import casadi as ca
 import numpy as np
 
-from ..dynamics.point_mass import N_CONTROLS, N_STATES
+from ..dynamics.point_mass import N_CONTROLS, N_STATES, PointMassDynamics
 from ..models import splines
 from ..models.splines import SplineProxies
 from .compiled import compiled
 from .point import N_SETTINGS, point_function, point_outputs
+
+if TYPE_CHECKING:
+    from .nlp import AscentNLP
 
 
 @dataclass
 class PointCall:
     """One phase's mapped call of its point function, as :func:`ascentopt.optimal.nlp.build_nlp` made it."""
 
-    dynamics: object          # PointMassDynamics
+    dynamics: PointMassDynamics
     burning: bool             # the burn (or the coast) point function
     settings: np.ndarray      # the phase's settings (:func:`point_settings`)
     outputs: list             # the mapped call's outputs (MX, each rows x points)
@@ -57,8 +60,7 @@ class PointCall:
 
 
 #: the code that derives the per-point derivative functions (part of their cache key)
-_DERIVATION_SOURCE = "\n".join(Path(module.__file__).read_text()
-                               for module in (sys.modules[__name__], splines))
+_DERIVATION_SOURCE = "\n".join(Path(path).read_text() for path in (__file__, splines.__file__))
 
 
 class _PointDerivatives:
@@ -73,9 +75,10 @@ class _PointDerivatives:
     derivatives, with the splines' own derivatives computed once per point instead of once per
     direction."""
 
-    _cache: dict = {}
+    #: by the id of the point function, with the function (kept alive so its id stays unique)
+    _cache: ClassVar[dict[int, tuple[ca.Function, _PointDerivatives]]] = {}
 
-    def __init__(self, call: PointCall):
+    def __init__(self, call: PointCall) -> None:
         x = ca.SX.sym("x", N_STATES)
         u = ca.SX.sym("u", N_CONTROLS)
         settings = ca.SX.sym("settings", N_SETTINGS)
@@ -110,7 +113,7 @@ class _PointDerivatives:
         self.jacobian, self.hessian = compiled(key, names, build)
 
     @classmethod
-    def of(cls, call: PointCall) -> "_PointDerivatives":
+    def of(cls, call: PointCall) -> _PointDerivatives:
         # point functions are interned by content (ascentopt.optimal.point): one entry per vehicle
         function = point_function(call.dynamics, call.burning)
         entry = cls._cache.get(id(function))
@@ -128,7 +131,7 @@ def _point_columns(call: PointCall, k: np.ndarray, j: np.ndarray) -> np.ndarray:
                     call.control_offset + N_CONTROLS * k + (j - N_STATES))
 
 
-def _blocks(sparsity: ca.Sparsity, points: int):
+def _blocks(sparsity: ca.Sparsity, points: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(point, row, column) of every nonzero of ``points`` copies of a block side by side, in
     the order of the mapped output's nonzeros."""
     rows, cols = (np.asarray(a, dtype=np.int64) for a in sparsity.get_triplet())
@@ -148,7 +151,7 @@ def _nonzeros(matrix: ca.MX) -> ca.MX:
     return matrix.nz[:] if matrix.nnz() else ca.MX(0, 1)
 
 
-def structured_derivatives(nlp) -> dict[str, ca.Function] | None:
+def structured_derivatives(nlp: AscentNLP) -> dict[str, ca.Function] | None:
     """``{"grad_f", "jac_g", "hess_lag"}`` for :func:`casadi.nlpsol`'s options, or None when the
     NLP was not built from plain point calls (an SX graph, or the sensitivity parameters, which
     scale the point function's inputs and outputs)."""

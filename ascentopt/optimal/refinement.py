@@ -83,7 +83,7 @@ def _shares(errors: list[IntervalErrors], measured: tuple[float, float], setting
 def _predicted_pieces(shares: dict) -> dict:
     """Pieces per interval, one at a time to the interval whose share is now largest, until the
     predicted miss is below TARGET_SHARE (or the round's growth is used up)."""
-    pieces = {interval: 1 for interval in shares}
+    pieces = dict.fromkeys(shares, 1)
     predicted = sum(shares.values(), np.zeros(2))
 
     def now(interval) -> np.ndarray:

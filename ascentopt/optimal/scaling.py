@@ -12,7 +12,6 @@ from dataclasses import dataclass
 import numpy as np
 
 
-
 @dataclass(frozen=True)
 class CanonicalUnits:
     length: float     # m
@@ -32,7 +31,7 @@ class CanonicalUnits:
         return self.mass * self.acceleration
 
     @classmethod
-    def for_problem(cls, problem) -> "CanonicalUnits":
+    def for_problem(cls, problem) -> CanonicalUnits:
         radius = problem.earth.radius
         return cls(radius, math.sqrt(problem.earth.mu / radius), problem.vehicle.liftoff_mass)
 

@@ -45,7 +45,7 @@ class Mesh:
     boundaries: tuple[float, ...]
 
     @classmethod
-    def uniform(cls, intervals: int, breaks: tuple[float, ...] = ()) -> "Mesh":
+    def uniform(cls, intervals: int, breaks: tuple[float, ...] = ()) -> Mesh:
         """``intervals`` equal intervals, with extra boundaries at ``breaks`` (e.g. end of a vertical rise)."""
         b = [float(x) for x in np.linspace(0.0, 1.0, intervals + 1)]
         for x in breaks:       # a break on (or within rounding of) a boundary adds no interval
@@ -61,14 +61,14 @@ class Mesh:
     def intervals(self) -> int:
         return len(self.boundaries) - 1
 
-    def split(self, marked: list[int], pieces: int = 2) -> "Mesh":
+    def split(self, marked: list[int], pieces: int = 2) -> Mesh:
         """Split each marked interval into ``pieces`` equal parts."""
         counts = [1] * self.intervals
         for k in marked:
             counts[k] = pieces
         return self.subdivide(counts)
 
-    def subdivide(self, pieces) -> "Mesh":
+    def subdivide(self, pieces) -> Mesh:
         """Split interval k into ``pieces[k]`` equal parts (1 keeps it)."""
         b = list(self.boundaries)
         new = set(b)

@@ -100,7 +100,7 @@ def test_compiled_libraries_are_cached(monkeypatch, tmp_path):
     assert float(again[0](ca.DM([4.0, 0.0]))[0]) == 16.0
 
     monkeypatch.setenv("CC", str(tmp_path / "no-such-compiler"))
-    monkeypatch.setattr(compiled_module, "_warned", False)
+    monkeypatch.setattr(compiled_module, "_warned", set())
     with pytest.warns(RuntimeWarning, match="uncompiled"):
         plain = compiled_module.compiled("other key", ["other_square"], lambda: build("other_square"))
     assert plain[0].class_name() == "SXFunction" and float(plain[0](ca.DM([3.0, 0.0]))[0]) == 9.0

@@ -255,7 +255,7 @@ class AeroTable:
     # ------------------------------------------------------------------------ public --
     @classmethod
     def from_csv(cls, path, reference_area: float, reference_length: float,
-                 moment_reference: float = 0.0, name: str | None = None) -> "AeroTable":
+                 moment_reference: float = 0.0, name: str | None = None) -> AeroTable:
         """Read a table with columns ``mach, alpha_deg, axial_power_on, axial_power_off,
         normal, pitching_moment`` (alpha in degrees), one row per grid point, Mach
         outermost and both grids increasing (blank lines and ``#`` lines are skipped).
@@ -274,7 +274,7 @@ class AeroTable:
 
     @classmethod
     def _from_csv_text(cls, text: str, source: str, reference_area, reference_length,
-                       moment_reference, name: str) -> "AeroTable":
+                       moment_reference, name: str) -> AeroTable:
         lines = [(number, line) for number, line in enumerate(text.splitlines(), start=1)
                  if line.strip() and not line.lstrip().startswith("#")]
         if not lines:
