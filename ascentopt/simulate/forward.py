@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import functools
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import casadi as ca
 import numpy as np
@@ -32,6 +33,9 @@ from ..mission.launch import launch_geometry, make_dynamics, phase_propulsion
 from ..mission.series import phase_series
 from ..results import Insertion, PhaseResult, make_insertion
 from ..trajectory import PhaseTrajectory, TrajectoryGuess
+
+if TYPE_CHECKING:
+    from ..mission.problem import MissionProblem
 
 #: integrator tolerances of the forward simulation (DOP853)
 RTOL = 1e-10
@@ -44,7 +48,7 @@ SAMPLE_STEP = 1.0
 class Flight:
     """A simulated ascent."""
 
-    problem: object
+    problem: MissionProblem
     phases: list[PhaseResult]
     trajectories: list[PhaseTrajectory]
     insertion: Insertion
