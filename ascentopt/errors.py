@@ -12,7 +12,7 @@ class ProblemError(ValueError):
     when the error concerns the whole file; ``rule`` is the human-readable rule.
     """
 
-    def __init__(self, path: str, rule: str):
+    def __init__(self, path: str, rule: str) -> None:
         self.path = path
         self.rule = rule
         super().__init__(f"{path}: {rule}" if path else rule)

@@ -31,8 +31,8 @@ from __future__ import annotations
 import casadi as ca
 import numpy as np
 
+from .symbolic import Numeric, as_matrix3, as_scalar
 from .symbolic import as_column as as_column_vector
-from .symbolic import as_matrix3, as_scalar
 
 __all__ = [
     "as_column_vector",
@@ -52,26 +52,26 @@ __all__ = [
 _SYMBOLIC = (ca.SX, ca.MX)
 
 
-def _rows(*rows):
+def _rows(*rows: tuple[Numeric, ...]) -> Numeric:
     """A matrix from rows of scalars (floats or symbols)."""
     return ca.vertcat(*[ca.horzcat(*row) for row in rows])
 
 
 # -- elementary rotations (thesis eq. 2.14) ----------------------------------------------
 
-def rotation_x(angle):
+def rotation_x(angle: Numeric) -> Numeric:
     """Frame rotation about x by ``angle``: thesis T1 of eq. (2.14), ``[[1,0,0],[0,c,s],[0,-s,c]]``."""
     c, s = ca.cos(angle), ca.sin(angle)
     return _rows((1, 0, 0), (0, c, s), (0, -s, c))
 
 
-def rotation_y(angle):
+def rotation_y(angle: Numeric) -> Numeric:
     """Frame rotation about y by ``angle``: the thesis's T3 (pitch), ``[[c,0,-s],[0,1,0],[s,0,c]]``."""
     c, s = ca.cos(angle), ca.sin(angle)
     return _rows((c, 0, -s), (0, 1, 0), (s, 0, c))
 
 
-def rotation_z(angle):
+def rotation_z(angle: Numeric) -> Numeric:
     """Frame rotation about z by ``angle``: the thesis's T2 (yaw), ``[[c,s,0],[-s,c,0],[0,0,1]]``.
 
     ``rotation_z(w t)`` maps ECI components to Earth-fixed components (eq. 2.1).
@@ -82,7 +82,7 @@ def rotation_z(angle):
 
 # -- local frames --------------------------------------------------------------------------
 
-def enu_matrix(latitude, longitude):
+def enu_matrix(latitude: Numeric, longitude: Numeric) -> Numeric:
     """Rows E, N, U of the local frame at (latitude, longitude), in the frame of the position.
 
     Pass the Earth-fixed longitude for Earth-fixed vectors, or ``longitude + w t`` for ECI vectors.
@@ -94,7 +94,7 @@ def enu_matrix(latitude, longitude):
     return _rows((-sl, cl, 0), (-st * cl, -st * sl, ct), (ct * cl, ct * sl, st))
 
 
-def enu_basis_from_position(position):
+def enu_basis_from_position(position: Numeric) -> Numeric:
     """Rows E, N, U (geocentric, on the sphere through ``position``) in the frame of ``position``.
 
     Equal to ``enu_matrix(geocentric_latitude, longitude)``; undefined exactly at the poles.
@@ -110,7 +110,7 @@ def enu_basis_from_position(position):
     )
 
 
-def launch_frame_matrix(latitude, longitude, azimuth):
+def launch_frame_matrix(latitude: Numeric, longitude: Numeric, azimuth: Numeric) -> Numeric:
     """Rows X_L (up), Y_L, Z_L (downrange) of the launch frame in Earth-fixed axes (= ECI at t = 0).
 
     ``azimuth`` is measured from north toward east; ``Z_L = cos(A) N + sin(A) E``,
@@ -123,7 +123,7 @@ def launch_frame_matrix(latitude, longitude, azimuth):
 
 # -- Euler angles: thesis sequence (2.14) --------------------------------------------------
 
-def body_from_launch_matrix(roll, yaw, pitch):
+def body_from_launch_matrix(roll: Numeric, yaw: Numeric, pitch: Numeric) -> Numeric:
     """Thesis eq. (2.14): ``C_bL = T3(pitch) T2(yaw) T1(roll)``; ``v_body = C_bL @ v_launch``.
 
     Roll phi about X_L, then yaw psi_E about the new Z, then pitch theta about the new Y. At zero
@@ -134,7 +134,7 @@ def body_from_launch_matrix(roll, yaw, pitch):
     return ca.mtimes(rotation_y(pitch), ca.mtimes(rotation_z(yaw), rotation_x(roll)))
 
 
-def euler_from_matrix(matrix):
+def euler_from_matrix(matrix: Numeric) -> tuple[Numeric, Numeric, Numeric]:
     """Inverse of :func:`body_from_launch_matrix`: ``(roll, yaw, pitch)``, yaw in [-pi/2, pi/2].
 
     From ``C[1,0] = -sin(yaw)``, ``C[1,2]/C[1,1] = tan(roll)``, ``C[2,0]/C[0,0] = tan(pitch)``.
@@ -147,7 +147,8 @@ def euler_from_matrix(matrix):
     return as_scalar(roll), as_scalar(yaw), as_scalar(pitch)
 
 
-def body_rates_from_euler_rates(roll, yaw, pitch, roll_rate, yaw_rate, pitch_rate):
+def body_rates_from_euler_rates(roll: Numeric, yaw: Numeric, pitch: Numeric, roll_rate: Numeric, yaw_rate: Numeric,
+                                pitch_rate: Numeric) -> Numeric:
     """Thesis eq. (2.17): body rates ``(p, q, r)`` (3x1) from the Euler-angle rates.
 
     ``p = cos(psi) cos(theta) phi' - sin(theta) psi'``, ``q = -sin(psi) phi' + theta'``,
@@ -164,7 +165,8 @@ def body_rates_from_euler_rates(roll, yaw, pitch, roll_rate, yaw_rate, pitch_rat
     )
 
 
-def euler_rates_from_body_rates(roll, yaw, pitch, p, q, r):
+def euler_rates_from_body_rates(roll: Numeric, yaw: Numeric, pitch: Numeric, p: Numeric, q: Numeric,
+                                r: Numeric) -> Numeric:
     """Thesis eq. (2.18): ``(roll_rate, yaw_rate, pitch_rate)`` (3x1, this order) from body rates.
 
     ``phi' = sec(psi) (cos(theta) p + sin(theta) r)``, ``theta' = q + tan(psi) (cos(theta) p +
@@ -183,7 +185,7 @@ def euler_rates_from_body_rates(roll, yaw, pitch, p, q, r):
 
 # -- two-angle attitude of the Newton paper (seed 001) -------------------------------------
 
-def body_axis_from_pitch_yaw(pitch, yaw):
+def body_axis_from_pitch_yaw(pitch: Numeric, yaw: Numeric) -> Numeric:
     """Unit body x-axis in launch-frame components ``[X_L, Y_L, Z_L]`` from the Newton paper's two angles.
 
     Exact definitions (launch frame frozen at t = 0, i.e. the launch-point inertial frame; its
@@ -206,7 +208,7 @@ def body_axis_from_pitch_yaw(pitch, yaw):
     return ca.vertcat(cy * ca.sin(pitch), ca.sin(yaw), cy * ca.cos(pitch))
 
 
-def pitch_yaw_from_body_axis(body_x_axis):
+def pitch_yaw_from_body_axis(body_x_axis: Numeric) -> tuple[Numeric, Numeric]:
     """Inverse of :func:`body_axis_from_pitch_yaw` for an axis of any length: ``(pitch, yaw)``.
 
     ``pitch = atan2(x_up, x_downrange)`` in (-pi, pi], ``yaw = atan2(x_Y, sqrt(x_up^2 + x_downrange^2))``.
@@ -215,20 +217,20 @@ def pitch_yaw_from_body_axis(body_x_axis):
     return as_scalar(pitch), as_scalar(yaw)
 
 
-def pitch_yaw_from_body_axes(axes) -> tuple[np.ndarray, np.ndarray]:
+def pitch_yaw_from_body_axes(axes: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """:func:`pitch_yaw_from_body_axis` of every column of a 3 x n array of numbers, at once."""
     pitch, yaw = _pitch_yaw(ca.DM(np.asarray(axes, dtype=float)))
     return np.asarray(pitch, dtype=float).ravel(), np.asarray(yaw, dtype=float).ravel()
 
 
-def _pitch_yaw(x):
+def _pitch_yaw(x: Numeric) -> tuple[Numeric, Numeric]:
     """(pitch, yaw) rows of the axes in the columns of ``x``."""
     return ca.atan2(x[0, :], x[2, :]), ca.atan2(x[1, :], ca.sqrt(x[0, :] ** 2 + x[2, :] ** 2))
 
 
 # -- velocity frame -------------------------------------------------------------------------
 
-def velocity_frame_angles(velocity_enu, smoothing_speed: float = 0.0):
+def velocity_frame_angles(velocity_enu: Numeric, smoothing_speed: float = 0.0) -> tuple[Numeric, Numeric, Numeric]:
     """``(speed, flight_path_angle, heading)`` from ENU velocity components.
 
     gamma = atan2(v_U, |v_EN|) from the horizontal, positive up; heading psi = atan2(v_N, v_E)
@@ -243,7 +245,7 @@ def velocity_frame_angles(velocity_enu, smoothing_speed: float = 0.0):
     return as_scalar(speed), as_scalar(ca.atan2(v[2], horizontal)), as_scalar(ca.atan2(v[1], v[0]))
 
 
-def velocity_frame_matrix(flight_path_angle, heading):
+def velocity_frame_matrix(flight_path_angle: Numeric, heading: Numeric) -> Numeric:
     """Rows X_V, Y_Gamma, Z_Psi of the velocity frame in ENU components.
 
     ``X_V = (cg cp, cg sp, sg)``, ``Y_Gamma = (-sg cp, -sg sp, cg)``, ``Z_Psi = (sp, -cp, 0)`` with
@@ -254,7 +256,7 @@ def velocity_frame_matrix(flight_path_angle, heading):
     return _rows((cg * ch, cg * sh, sg), (-sg * ch, -sg * sh, cg), (sh, -ch, 0))
 
 
-def heading_azimuth_from_north(heading):
+def heading_azimuth_from_north(heading: Numeric) -> Numeric:
     """Azimuth from north (toward east) of a heading measured from east (toward north): pi/2 - psi.
 
     Not wrapped (stays smooth for symbols); wrap numerically with ``% (2 * pi)`` if needed.
@@ -262,14 +264,15 @@ def heading_azimuth_from_north(heading):
     return np.pi / 2 - heading
 
 
-def heading_from_azimuth(azimuth):
+def heading_from_azimuth(azimuth: Numeric) -> Numeric:
     """Heading from east (toward north) of an azimuth from north (toward east): pi/2 - azimuth."""
     return np.pi / 2 - azimuth
 
 
 # -- aerodynamic angles ---------------------------------------------------------------------
 
-def angle_of_attack_and_sideslip(body_x_axis, body_z_axis, velocity_relative, smoothing_speed: float = 1e-3):
+def angle_of_attack_and_sideslip(body_x_axis: Numeric, body_z_axis: Numeric, velocity_relative: Numeric,
+                                 smoothing_speed: float = 1e-3) -> tuple[Numeric, Numeric, Numeric]:
     """``(total_angle_of_attack, angle_of_attack, sideslip)`` of the air-relative velocity.
 
     Legend: ``u, v, w`` = components of ``velocity_relative`` along X_b, Y_b = Z_b x X_b, Z_b (all
@@ -314,7 +317,7 @@ from .quaternions import (  # noqa: E402
 # Appended for the rigid-body 6-DOF core and the NASA NESC check-cases (NASA/TM-2015-218675),
 # whose attitudes are yaw, pitch, roll of the body relative to the local NED frame.
 
-def ned_matrix(latitude, longitude):
+def ned_matrix(latitude: Numeric, longitude: Numeric) -> Numeric:
     """Rows N, E, D of the local north-east-down frame at (latitude, longitude).
 
     The rows of :func:`enu_matrix` reordered (N, E, -U): same latitude and longitude conventions
@@ -324,7 +327,7 @@ def ned_matrix(latitude, longitude):
     return ca.vertcat(enu[1, :], enu[0, :], -enu[2, :])
 
 
-def body_from_ned_matrix(yaw, pitch, roll):
+def body_from_ned_matrix(yaw: Numeric, pitch: Numeric, roll: Numeric) -> Numeric:
     """Aerospace z-y-x sequence: ``C_b_ned = rotation_x(roll) rotation_y(pitch) rotation_z(yaw)``.
 
     Yaw psi about D (heading, from north toward east), then pitch theta about the new y (nose up
@@ -333,7 +336,7 @@ def body_from_ned_matrix(yaw, pitch, roll):
     return ca.mtimes(rotation_x(roll), ca.mtimes(rotation_y(pitch), rotation_z(yaw)))
 
 
-def yaw_pitch_roll_from_matrix(matrix):
+def yaw_pitch_roll_from_matrix(matrix: Numeric) -> tuple[Numeric, Numeric, Numeric]:
     """Inverse of :func:`body_from_ned_matrix`: ``(yaw, pitch, roll)``, pitch in [-pi/2, pi/2].
 
     ``yaw = atan2(C[0,1], C[0,0])``, ``pitch = -asin(C[0,2])``, ``roll = atan2(C[1,2], C[2,2])``;

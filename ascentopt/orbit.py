@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Any
 
 import casadi as ca
 import numpy as np
@@ -27,6 +28,7 @@ import numpy as np
 from .constants import WGS84_EQUATORIAL_RADIUS, WGS84_ROTATION_RATE
 from .errors import ModelError
 from .frames import as_column_vector
+from .symbolic import Numeric
 
 __all__ = [
     "OrbitalElements", "elements_from_state", "state_from_elements",
@@ -44,7 +46,7 @@ CIRCULAR_TOLERANCE = 1e-10
 EQUATORIAL_TOLERANCE = 1e-10
 
 
-def _plain(value):
+def _plain(value: Any) -> float | np.ndarray:
     """0-d numpy results as Python floats; arrays unchanged."""
     value = np.asarray(value, dtype=float)
     return float(value) if value.ndim == 0 else value
@@ -65,47 +67,47 @@ class OrbitalElements:
     true_anomaly: float
 
     @property
-    def semi_latus_rectum(self):
+    def semi_latus_rectum(self) -> float | np.ndarray:
         """p = a (1 - e^2), m."""
         return _plain(np.multiply(self.semi_major_axis, 1 - np.square(self.eccentricity)))
 
     @property
-    def perigee_radius(self):
+    def perigee_radius(self) -> float | np.ndarray:
         """r_p = a (1 - e), m."""
         return _plain(np.multiply(self.semi_major_axis, 1 - np.asarray(self.eccentricity)))
 
     @property
-    def apogee_radius(self):
+    def apogee_radius(self) -> float | np.ndarray:
         """r_a = a (1 + e), m; infinite for open (e >= 1) orbits."""
         e = np.asarray(self.eccentricity, dtype=float)
         return _plain(np.where(e < 1, np.multiply(self.semi_major_axis, 1 + e), np.inf))
 
     @property
-    def argument_of_latitude(self):
+    def argument_of_latitude(self) -> float | np.ndarray:
         """u = omega + nu in [0, 2 pi), rad (the well-conditioned angle of a near-circular orbit)."""
         return _plain(_wrap(np.add(self.argument_of_perigee, self.true_anomaly)))
 
-    def period(self, mu: float):
+    def period(self, mu: float) -> float | np.ndarray:
         """Orbital period 2 pi sqrt(a^3 / mu), s; infinite for open orbits."""
         a = np.asarray(self.semi_major_axis, dtype=float)
         closed = (a > 0) & (np.asarray(self.eccentricity) < 1)
         return _plain(np.where(closed, TWO_PI * np.sqrt(np.abs(a) ** 3 / mu), np.inf))
 
 
-def _wrap(angle):
+def _wrap(angle: Any) -> np.ndarray:
     """Angle(s) in [0, 2 pi); np.mod of a tiny negative number rounds to 2 pi, mapped to 0."""
     wrapped = np.mod(angle, TWO_PI)
     return np.where(wrapped >= TWO_PI, 0.0, wrapped)
 
 
-def _signed_angle(from_dir, to_dir, axis):
+def _signed_angle(from_dir: np.ndarray, to_dir: np.ndarray, axis: np.ndarray) -> np.ndarray:
     """Angle from ``from_dir`` to ``to_dir`` about ``axis`` (rows of (N, 3) arrays), atan2 form."""
     sine = np.einsum("ij,ij->i", np.cross(from_dir, to_dir), axis)
     cosine = np.einsum("ij,ij->i", from_dir, to_dir)
     return np.arctan2(sine, cosine)
 
 
-def elements_from_state(position, velocity, mu: float) -> OrbitalElements:
+def elements_from_state(position: np.ndarray, velocity: np.ndarray, mu: float) -> OrbitalElements:
     """Classical elements of the state ``(position, velocity)`` (numpy; (3,) or (N, 3) rows).
 
     Robust conventions (no NaN): equatorial (i < 1e-10 or i > pi - 1e-10): raan = 0 and the
@@ -150,13 +152,14 @@ def elements_from_state(position, velocity, mu: float) -> OrbitalElements:
     argp = np.where(circular, 0.0, _signed_angle(reference, perigee_dir, h_hat))
     nu = _signed_angle(perigee_dir, r, h_hat)
 
-    fields = (sma, ecc, inclination, _wrap(raan), _wrap(argp), _wrap(nu))
+    fields: tuple[Any, ...] = (sma, ecc, inclination, _wrap(raan), _wrap(argp), _wrap(nu))   # arrays: a batch
     if single:
         return OrbitalElements(*(float(f[0]) for f in fields))
     return OrbitalElements(*fields)
 
 
-def perifocal_basis(inclination, raan, argument_of_perigee):
+def perifocal_basis(inclination: Numeric, raan: Numeric,
+                    argument_of_perigee: Numeric) -> tuple[Numeric, Numeric, Numeric]:
     """Perifocal unit vectors ``(P, Q, W)`` (3x1 each, CasADi) in the inertial frame.
 
     ``P = R3(-Omega) R1(-i) R3(-omega) x``; ``W = (sin i sin Omega, -sin i cos Omega, cos i)``.
@@ -170,7 +173,7 @@ def perifocal_basis(inclination, raan, argument_of_perigee):
     return p_hat, q_hat, w_hat
 
 
-def state_from_elements(elements: OrbitalElements, mu: float):
+def state_from_elements(elements: OrbitalElements, mu: float) -> tuple[np.ndarray, np.ndarray]:
     """``(position, velocity)`` numpy arrays ((3,) each, or (N, 3) for array-valued elements)."""
     fields = np.broadcast_arrays(*(np.asarray(getattr(elements, name), dtype=float) for name in (
         "semi_major_axis", "eccentricity", "inclination", "raan", "argument_of_perigee", "true_anomaly")))
@@ -194,7 +197,7 @@ def state_from_elements(elements: OrbitalElements, mu: float):
 
 # -- CasADi terminal-condition helpers -------------------------------------------------------
 
-def sin_flight_path_angle(position, velocity):
+def sin_flight_path_angle(position: Numeric, velocity: Numeric) -> Numeric:
     """sin of the flight-path angle of ``velocity`` above the local horizontal at ``position``
     (r.v / |r||v|). CasADi values give an expression (smooth where the angle itself is not, at
     +-90 deg); numbers a float, or an array for 3 x n columns of states."""
@@ -206,7 +209,7 @@ def sin_flight_path_angle(position, velocity):
     return np.clip(ratio, -1.0, 1.0) if ratio.ndim else float(min(1.0, max(-1.0, ratio)))
 
 
-def flight_path_angle(position, velocity):
+def flight_path_angle(position: Numeric, velocity: Numeric) -> Numeric:
     """The one home of the flight-path angle (rad) of ``velocity`` above the local horizontal at
     ``position``: inertial for an inertial velocity, Earth-relative for an Earth-relative one. A
     float for one state, an array for 3 x n columns; 0 at zero speed."""
@@ -215,39 +218,42 @@ def flight_path_angle(position, velocity):
         np.arcsin(sine) if np.ndim(sine) else math.asin(sine))
 
 
-def angular_momentum(position, velocity):
+def angular_momentum(position: Numeric, velocity: Numeric) -> Numeric:
     """h = r x v (3x1), m^2/s."""
     return ca.cross(as_column_vector(position), as_column_vector(velocity))
 
 
-def eccentricity_vector(position, velocity, mu):
+def eccentricity_vector(position: Numeric, velocity: Numeric, mu: Numeric) -> Numeric:
     """e_vec = v x h / mu - r / |r| (3x1): points to perigee, |e_vec| = e; smooth through e = 0."""
     r = as_column_vector(position)
     v = as_column_vector(velocity)
     return ca.cross(v, ca.cross(r, v)) / mu - r / ca.norm_2(r)
 
 
-def specific_energy(position, velocity, mu):
+def specific_energy(position: Numeric, velocity: Numeric, mu: Numeric) -> Numeric:
     """xi = v.v / 2 - mu / |r|, J/kg (= -mu / (2 a))."""
     r = as_column_vector(position)
     v = as_column_vector(velocity)
     return ca.dot(v, v) / 2 - mu / ca.norm_2(r)
 
 
-def target_angular_momentum(mu, semi_major_axis, eccentricity, inclination, raan):
+def target_angular_momentum(mu: Numeric, semi_major_axis: Numeric, eccentricity: Numeric, inclination: Numeric,
+                            raan: Numeric) -> Numeric:
     """Target h vector (3x1): sqrt(mu a (1 - e^2)) (sin i sin Omega, -sin i cos Omega, cos i)."""
     _, _, w_hat = perifocal_basis(inclination, raan, 0.0)
     return ca.sqrt(mu * semi_major_axis * (1 - eccentricity**2)) * w_hat
 
 
-def target_eccentricity_vector(eccentricity, inclination, raan, argument_of_perigee):
+def target_eccentricity_vector(eccentricity: Numeric, inclination: Numeric, raan: Numeric,
+                               argument_of_perigee: Numeric) -> Numeric:
     """Target e_vec (3x1): e P(Omega, i, omega)."""
     p_hat, _, _ = perifocal_basis(inclination, raan, argument_of_perigee)
     return eccentricity * p_hat
 
 
-def orbit_target_residual_terms(position, velocity, mu, semi_major_axis, eccentricity, inclination,
-                                raan, argument_of_perigee) -> dict:
+def orbit_target_residual_terms(position: Numeric, velocity: Numeric, mu: Numeric, semi_major_axis: Numeric,
+                                eccentricity: Numeric, inclination: Numeric, raan: Numeric,
+                                argument_of_perigee: Numeric) -> dict[str, Numeric]:
     """All vector-form residuals of a five-element target, for choosing a custom subset.
 
     Keys (each a CasADi column, dimensionless):
@@ -280,8 +286,9 @@ def orbit_target_residual_terms(position, velocity, mu, semi_major_axis, eccentr
     }
 
 
-def orbit_target_residuals(position, velocity, mu, semi_major_axis, eccentricity, inclination,
-                           raan, argument_of_perigee):
+def orbit_target_residuals(position: Numeric, velocity: Numeric, mu: Numeric, semi_major_axis: Numeric,
+                           eccentricity: Numeric, inclination: Numeric, raan: Numeric,
+                           argument_of_perigee: Numeric) -> Numeric:
     """Five independent, dimensionless residuals (5x1) that vanish iff the state lies on the target orbit.
 
     ``[(h - h_target) / |h_target| (3); (e_vec - e_target) . P; (e_vec - e_target) . Q]`` with P, Q the
@@ -293,19 +300,20 @@ def orbit_target_residuals(position, velocity, mu, semi_major_axis, eccentricity
     return ca.vertcat(terms["angular_momentum"], terms["eccentricity_in_plane"])
 
 
-def _inclination_residual(position, velocity, inclination):
+def _inclination_residual(position: Numeric, velocity: Numeric, inclination: Numeric) -> Numeric:
     # h_z / |h| - cos i. Its gradient vanishes at i = 0 or pi (cos i is extremal there, and "equatorial"
     # is two conditions, h_x = h_y = 0): use orbit_target_residuals for (near-)equatorial targets.
     h = angular_momentum(position, velocity)
     return h[2] / ca.norm_2(h) - ca.cos(inclination)
 
 
-def _check_positive(name, value):
+def _check_positive(name: str, value: Numeric) -> None:
     if isinstance(value, (int, float)) and not value > 0:
         raise ModelError(f"{name} must be positive, got {value}")
 
 
-def circular_orbit_residuals(position, velocity, mu, radius, inclination=None):
+def circular_orbit_residuals(position: Numeric, velocity: Numeric, mu: Numeric, radius: Numeric,
+                             inclination: Numeric | None = None) -> Numeric:
     """Residuals of a circular target orbit (3x1, or 4x1 with ``inclination``), dimensionless:
 
     ``[|r| / R - 1, |v| / v_c - 1, r.v / (R v_c)]`` with v_c = sqrt(mu / R) (radius, speed, zero
@@ -323,7 +331,8 @@ def circular_orbit_residuals(position, velocity, mu, radius, inclination=None):
     return ca.vertcat(*residuals)
 
 
-def apsides_residuals(position, velocity, mu, perigee_radius, apogee_radius, inclination=None):
+def apsides_residuals(position: Numeric, velocity: Numeric, mu: Numeric, perigee_radius: Numeric,
+                      apogee_radius: Numeric, inclination: Numeric | None = None) -> Numeric:
     """Residuals of a target (r_p, r_a) orbit via energy and |h|^2 (2x1, or 3x1 with ``inclination``).
 
     a = (r_p + r_a) / 2 and p = 2 r_p r_a / (r_p + r_a) give xi_target = -mu / (r_p + r_a) and

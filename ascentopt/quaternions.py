@@ -22,7 +22,7 @@ from __future__ import annotations
 import casadi as ca
 import numpy as np
 
-from .symbolic import as_column, as_scalar
+from .symbolic import Numeric, as_column, as_scalar
 
 __all__ = [
     "quaternion_from_euler", "euler_from_quaternion", "quaternion_rate", "quaternion_multiply",
@@ -30,7 +30,7 @@ __all__ = [
 ]
 
 
-def quaternion_from_euler(roll, yaw, pitch):
+def quaternion_from_euler(roll: Numeric, yaw: Numeric, pitch: Numeric) -> Numeric:
     """Thesis eq. (2.19), exactly as printed: quaternion (4x1) of ``body_from_launch_matrix(roll, yaw, pitch)``."""
     cf, sf = ca.cos(roll / 2), ca.sin(roll / 2)
     cy, sy = ca.cos(yaw / 2), ca.sin(yaw / 2)
@@ -43,7 +43,7 @@ def quaternion_from_euler(roll, yaw, pitch):
     )
 
 
-def euler_from_quaternion(quaternion):
+def euler_from_quaternion(quaternion: Numeric) -> tuple[Numeric, Numeric, Numeric]:
     """Corrected thesis eq. (2.21): ``(roll, yaw, pitch)`` of a (not necessarily unit) quaternion.
 
     ``phi = atan2(2 (e2 e3 + e0 e1), e0^2 - e1^2 + e2^2 - e3^2)``,
@@ -60,7 +60,7 @@ def euler_from_quaternion(quaternion):
     return as_scalar(roll), as_scalar(yaw), as_scalar(pitch)
 
 
-def quaternion_rate(quaternion, body_rates):
+def quaternion_rate(quaternion: Numeric, body_rates: Numeric) -> Numeric:
     """Thesis eq. (2.20): ``q_dot`` (4x1) from body rates ``(p, q, r)`` (rad/s); = 0.5 q (x) (0, omega)."""
     e = as_column(quaternion, 4)
     w = as_column(body_rates, 3)
@@ -74,7 +74,7 @@ def quaternion_rate(quaternion, body_rates):
     return 0.5 * ca.mtimes(omega_matrix, w)
 
 
-def quaternion_multiply(left, right):
+def quaternion_multiply(left: Numeric, right: Numeric) -> Numeric:
     """Hamilton product ``left (x) right`` (4x1). Frame matrices compose in reverse:
     ``matrix_from_quaternion(a (x) b) = matrix_from_quaternion(b) @ matrix_from_quaternion(a)``."""
     a = as_column(left, 4)
@@ -84,19 +84,19 @@ def quaternion_multiply(left, right):
     return ca.vertcat(a0 * b0 - ca.dot(av, bv), a0 * bv + b0 * av + ca.cross(av, bv))
 
 
-def quaternion_conjugate(quaternion):
+def quaternion_conjugate(quaternion: Numeric) -> Numeric:
     """``(e0, -e1, -e2, -e3)`` (4x1): the inverse rotation of a unit quaternion."""
     e = as_column(quaternion, 4)
     return ca.vertcat(e[0], -e[1:4])
 
 
-def quaternion_normalize(quaternion):
+def quaternion_normalize(quaternion: Numeric) -> Numeric:
     """``q / |q|`` (4x1)."""
     e = as_column(quaternion, 4)
     return e / ca.sqrt(ca.dot(e, e))
 
 
-def matrix_from_quaternion(quaternion):
+def matrix_from_quaternion(quaternion: Numeric) -> Numeric:
     """Frame-transformation matrix ``C_body_ref`` (3x3) of ``q``; equals ``body_from_launch_matrix``
     of the same Euler angles. Divided by ``|q|^2`` so a drifting (non-unit) ``q`` still gives a rotation.
 
@@ -113,7 +113,7 @@ def matrix_from_quaternion(quaternion):
     return c / norm2
 
 
-def quaternion_from_matrix(matrix) -> np.ndarray:
+def quaternion_from_matrix(matrix: Numeric) -> np.ndarray:
     """Unit quaternion (numpy, length 4, e0 >= 0) of a frame matrix ``C_body_ref`` (Shepperd 1978).
 
     Shepperd's method picks the largest of 1 + trace and 1 + 2 C_kk - trace, so the square root is
@@ -126,16 +126,16 @@ def quaternion_from_matrix(matrix) -> np.ndarray:
     k = int(np.argmax(candidates))
     if k == 0:
         e0 = 0.5 * np.sqrt(1 + trace)
-        q = [e0, (r[2, 1] - r[1, 2]) / (4 * e0), (r[0, 2] - r[2, 0]) / (4 * e0), (r[1, 0] - r[0, 1]) / (4 * e0)]
+        e = [e0, (r[2, 1] - r[1, 2]) / (4 * e0), (r[0, 2] - r[2, 0]) / (4 * e0), (r[1, 0] - r[0, 1]) / (4 * e0)]
     elif k == 1:
         e1 = 0.5 * np.sqrt(1 + 2 * r[0, 0] - trace)
-        q = [(r[2, 1] - r[1, 2]) / (4 * e1), e1, (r[0, 1] + r[1, 0]) / (4 * e1), (r[0, 2] + r[2, 0]) / (4 * e1)]
+        e = [(r[2, 1] - r[1, 2]) / (4 * e1), e1, (r[0, 1] + r[1, 0]) / (4 * e1), (r[0, 2] + r[2, 0]) / (4 * e1)]
     elif k == 2:
         e2 = 0.5 * np.sqrt(1 + 2 * r[1, 1] - trace)
-        q = [(r[0, 2] - r[2, 0]) / (4 * e2), (r[0, 1] + r[1, 0]) / (4 * e2), e2, (r[1, 2] + r[2, 1]) / (4 * e2)]
+        e = [(r[0, 2] - r[2, 0]) / (4 * e2), (r[0, 1] + r[1, 0]) / (4 * e2), e2, (r[1, 2] + r[2, 1]) / (4 * e2)]
     else:
         e3 = 0.5 * np.sqrt(1 + 2 * r[2, 2] - trace)
-        q = [(r[1, 0] - r[0, 1]) / (4 * e3), (r[0, 2] + r[2, 0]) / (4 * e3), (r[1, 2] + r[2, 1]) / (4 * e3), e3]
-    q = np.asarray(q)
+        e = [(r[1, 0] - r[0, 1]) / (4 * e3), (r[0, 2] + r[2, 0]) / (4 * e3), (r[1, 2] + r[2, 1]) / (4 * e3), e3]
+    q = np.asarray(e)
     q /= np.linalg.norm(q)
     return -q if q[0] < 0 else q

@@ -11,13 +11,17 @@ import numpy as np
 #: every CasADi matrix type, numeric (DM) or symbolic (SX, MX)
 CASADI_TYPES = (ca.SX, ca.MX, ca.DM)
 
+#: what the physics takes and gives: a float, a numpy array or a CasADi DM, SX or MX. Typed
+#: ``Any`` on purpose: CasADi ships no type stubs, and which it is is decided by value at run time
+Numeric = Any
 
-def is_symbolic(*values: Any) -> bool:
+
+def is_symbolic(*values: Numeric) -> bool:
     """True when any of ``values`` is a CasADi symbol or expression (SX or MX)."""
     return any(isinstance(value, (ca.SX, ca.MX)) for value in values)
 
 
-def as_column(value: Any, length: int = 3) -> Any:
+def as_column(value: Numeric, length: int = 3) -> Numeric:
     """``value`` as a ``length`` x 1 CasADi column: a CasADi column or row, a list or tuple (possibly
     of symbols) or a numpy array. Symbols pass through; numbers become a DM."""
     if isinstance(value, CASADI_TYPES):
@@ -38,19 +42,19 @@ def as_column(value: Any, length: int = 3) -> Any:
     return ca.DM(array)
 
 
-def as_matrix3(value: Any) -> Any:
+def as_matrix3(value: Numeric) -> Numeric:
     """A 3x3 matrix as CasADi: symbols pass through, numbers become a DM."""
     if isinstance(value, CASADI_TYPES):
         return value
     return ca.DM(np.asarray(value, dtype=float).reshape(3, 3))
 
 
-def as_scalar(value: Any) -> Any:
+def as_scalar(value: Numeric) -> Numeric:
     """A numeric 1x1 result as a Python float; symbolic expressions unchanged."""
     return float(value) if isinstance(value, ca.DM) else value
 
 
-def as_casadi(value: Any, rows: int, cols: int = 1) -> Any:
+def as_casadi(value: Numeric, rows: int, cols: int = 1) -> Numeric:
     """``value`` as CasADi: any CasADi value passes through as it is (a symbolic matrix of several
     columns included); numbers become a ``rows`` x ``cols`` DM."""
     if isinstance(value, CASADI_TYPES):

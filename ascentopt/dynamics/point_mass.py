@@ -29,12 +29,19 @@ a (alpha) total angle of attack; x_b body axis; omega Earth rotation vector.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import casadi as ca
 import numpy as np
 
 from ..frames import body_axis_from_pitch_yaw
 from ..models.atmosphere import air_properties
+from ..symbolic import Numeric
+
+if TYPE_CHECKING:
+    from ..models.aero import AerodynamicModel
+    from ..models.atmosphere import Atmosphere
+    from ..models.earth import Earth
 
 STATE_NAMES = ("x", "y", "z", "vx", "vy", "vz", "mass", "pitch", "yaw")
 STATE_UNITS = ("m", "m", "m", "m/s", "m/s", "m/s", "kg", "rad", "rad")
@@ -70,15 +77,15 @@ class Propulsion:
 class FlightConditions:
     """Derived quantities along the trajectory (all CasADi expressions or numbers)."""
 
-    altitude: object
-    air_velocity: object
-    air_speed: object
-    mach: object
-    dynamic_pressure: object
-    alpha: object
-    thrust: object
-    aero_force: object
-    body_axis: object
+    altitude: Numeric
+    air_velocity: Numeric
+    air_speed: Numeric
+    mach: Numeric
+    dynamic_pressure: Numeric
+    alpha: Numeric
+    thrust: Numeric
+    aero_force: Numeric
+    body_axis: Numeric
 
 
 class PointMassDynamics:
@@ -91,7 +98,8 @@ class PointMassDynamics:
     SX symbol (one NLP point function for every launch azimuth, :mod:`ascentopt.optimal.point`).
     """
 
-    def __init__(self, earth, atmosphere, aero, reference_area: float, launch_frame):
+    def __init__(self, earth: Earth, atmosphere: Atmosphere, aero: AerodynamicModel, reference_area: float,
+                 launch_frame: Numeric) -> None:
         self.earth = earth
         self.atmosphere = atmosphere
         self.aero = aero
@@ -101,11 +109,11 @@ class PointMassDynamics:
         self._outputs_functions: dict[Propulsion, ca.Function] = {}
 
     # -- pieces -----------------------------------------------------------------------------
-    def body_axis(self, pitch, yaw):
+    def body_axis(self, pitch: Numeric, yaw: Numeric) -> Numeric:
         """Unit body axis in ECI from pitch and yaw in the launch-point inertial frame."""
         return ca.mtimes(self.launch_frame, body_axis_from_pitch_yaw(pitch, yaw))
 
-    def flight_conditions(self, state, control, propulsion: Propulsion) -> FlightConditions:
+    def flight_conditions(self, state: Numeric, control: Numeric, propulsion: Propulsion) -> FlightConditions:
         r, v = state[0:3], state[3:6]
         x_b = self.body_axis(state[7], state[8])
         altitude = self.earth.altitude(r)
@@ -129,15 +137,15 @@ class PointMassDynamics:
                   - propulsion.exit_area * pressure) if propulsion.burning else 0
         return FlightConditions(altitude, air_velocity, air_speed, mach, q, alpha, thrust, aero_force, x_b)
 
-    def derivatives(self, state, control, propulsion: Propulsion):
+    def derivatives(self, state: Numeric, control: Numeric, propulsion: Propulsion) -> Numeric:
         """d(state)/dt in SI (CasADi column of length 9)."""
         return self.evaluate(state, control, propulsion)[0]
 
-    def path_outputs(self, state, control, propulsion: Propulsion) -> dict[str, object]:
+    def path_outputs(self, state: Numeric, control: Numeric, propulsion: Propulsion) -> dict[str, Numeric]:
         """Quantities that path limits and results need (SI)."""
         return self.evaluate(state, control, propulsion)[1]
 
-    def evaluate(self, state, control, propulsion: Propulsion):
+    def evaluate(self, state: Numeric, control: Numeric, propulsion: Propulsion) -> tuple[Numeric, dict[str, Numeric]]:
         """(d(state)/dt, path outputs) from one evaluation of the flight conditions."""
         r, v, mass = state[0:3], state[3:6], state[6]
         fc = self.flight_conditions(state, control, propulsion)

@@ -34,7 +34,7 @@ import numpy as np
 
 from ..frames import matrix_from_quaternion, quaternion_rate
 from ..models.earth import Earth
-from ..symbolic import as_column, as_matrix3
+from ..symbolic import Numeric, as_column, as_matrix3
 
 __all__ = [
     "STATE_NAMES", "STATE_UNITS", "N_STATES",
@@ -52,7 +52,8 @@ QUATERNION = slice(6, 10)
 BODY_RATES = slice(10, 13)
 
 
-def inertia_tensor(ixx, iyy, izz, ixy=0.0, ixz=0.0, iyz=0.0) -> np.ndarray:
+def inertia_tensor(ixx: float, iyy: float, izz: float, ixy: float = 0.0, ixz: float = 0.0,
+                   iyz: float = 0.0) -> np.ndarray:
     """3x3 inertia tensor from moments and products of inertia (kg m^2).
 
     Products with the usual sign convention ``Ixy = integral(x y dm)``, so the tensor carries
@@ -61,8 +62,8 @@ def inertia_tensor(ixx, iyy, izz, ixy=0.0, ixz=0.0, iyz=0.0) -> np.ndarray:
     return np.array([[ixx, -ixy, -ixz], [-ixy, iyy, -iyz], [-ixz, -iyz, izz]], dtype=float)
 
 
-def rigid_body_derivative(state, force_body, moment_body, mass, inertia, inertia_rate=None,
-                          earth: Earth | None = None):
+def rigid_body_derivative(state: Numeric, force_body: Numeric, moment_body: Numeric, mass: Numeric, inertia: Numeric,
+                          inertia_rate: Numeric | None = None, earth: Earth | None = None) -> Numeric:
     """Time derivative (13x1) of the 6-DOF state; CasADi expressions or DM numbers.
 
     ``earth`` supplies the gravity g(r) (default ``Earth.wgs84()``: J2 on the WGS-84 ellipsoid).
@@ -128,11 +129,12 @@ def packed_rigid_body_function(earth: Earth | None = None) -> ca.Function:
 class RigidBody:
     """Numeric front end of the compiled equations for forward simulation (numpy in, numpy out)."""
 
-    def __init__(self, earth: Earth | None = None):
+    def __init__(self, earth: Earth | None = None) -> None:
         self.earth = Earth.wgs84() if earth is None else earth
         self.function = packed_rigid_body_function(self.earth)
 
-    def derivative(self, state, force_body, moment_body, mass, inertia, inertia_rate=None):
+    def derivative(self, state: np.ndarray, force_body: np.ndarray, moment_body: np.ndarray, mass: float,
+                   inertia: np.ndarray, inertia_rate: np.ndarray | None = None) -> np.ndarray:
         """State derivative as a flat numpy array (13,)."""
         inertia = np.asarray(inertia, dtype=float).reshape(3, 3)
         inertia_rate = (np.zeros(9) if inertia_rate is None
@@ -144,14 +146,14 @@ class RigidBody:
         return np.asarray(self.function(packed), dtype=float).ravel()
 
 
-def angular_momentum_inertial(state, inertia) -> np.ndarray:
+def angular_momentum_inertial(state: np.ndarray, inertia: np.ndarray) -> np.ndarray:
     """Angular momentum about the centre of mass in ECI components, C_b_i^T I w (numeric)."""
     x = np.asarray(state, dtype=float).ravel()
     body_from_eci = np.asarray(matrix_from_quaternion(x[QUATERNION]), dtype=float)
     return body_from_eci.T @ (np.asarray(inertia, dtype=float) @ x[BODY_RATES])
 
 
-def rotational_kinetic_energy(state, inertia) -> float:
+def rotational_kinetic_energy(state: np.ndarray, inertia: np.ndarray) -> float:
     """Rotational kinetic energy w^T I w / 2 (J, numeric)."""
     w = np.asarray(state, dtype=float).ravel()[BODY_RATES]
     return 0.5 * float(w @ np.asarray(inertia, dtype=float) @ w)

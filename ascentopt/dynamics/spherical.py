@@ -82,7 +82,7 @@ from __future__ import annotations
 import casadi as ca
 
 from ..frames import enu_matrix, velocity_frame_angles
-from ..symbolic import as_casadi
+from ..symbolic import Numeric, as_casadi
 
 __all__ = [
     "SPHERICAL_STATE_NAMES",
@@ -107,19 +107,20 @@ SPHERICAL_STATE_NAMES = ("longitude", "latitude", "radius", "speed", "flight_pat
 SPHERICAL_STATE_UNITS = ("rad", "rad", "m", "m/s", "rad", "rad")
 
 
-def _unpack_state(state):
+def _unpack_state(state: Numeric) -> tuple[Numeric, ...]:
     """(lambda, tau, R, V, gamma, psi) from a 6-sequence or a 6x1 CasADi column."""
     return tuple(state[i] for i in range(6))
 
 
-def point_mass_gravity(mu_gravity, radius):
+def point_mass_gravity(mu_gravity: Numeric, radius: Numeric) -> Numeric:
     """Magnitude of the gravitational acceleration of a spherical Earth, g = mu / R^2 (m/s^2)."""
     return mu_gravity / radius ** 2
 
 
 # -- kinematics (2.2) ------------------------------------------------------------------------
 
-def position_rates(radius, latitude, speed, flight_path_angle, heading):
+def position_rates(radius: Numeric, latitude: Numeric, speed: Numeric, flight_path_angle: Numeric,
+                   heading: Numeric) -> tuple[Numeric, Numeric, Numeric]:
     """(lambda', tau', R') of eq. (2.2) from the Earth-relative velocity."""
     R, tau, V, gamma, psi = radius, latitude, speed, flight_path_angle, heading
     longitude_rate = V * ca.cos(gamma) * ca.cos(psi) / (R * ca.cos(tau))        # (2.2)
@@ -133,7 +134,8 @@ def position_rates(radius, latitude, speed, flight_path_angle, heading):
 
 # -- projection of an ENU acceleration on (V, gamma, psi) (2.3) ------------------------------
 
-def velocity_rates_from_enu_acceleration(acceleration_enu, speed, flight_path_angle, heading):
+def velocity_rates_from_enu_acceleration(acceleration_enu: Numeric, speed: Numeric, flight_path_angle: Numeric,
+                                         heading: Numeric) -> tuple[Numeric, Numeric, Numeric]:
     """(a_V, a_gamma, a_psi) of eq. (2.3): the rates of (V, gamma, psi) caused by an acceleration
     with ENU components ``acceleration_enu`` (the turning of the ENU frame itself is eq. 2.11)."""
     a_E, a_N, a_U = acceleration_enu[0], acceleration_enu[1], acceleration_enu[2]
@@ -150,7 +152,8 @@ def velocity_rates_from_enu_acceleration(acceleration_enu, speed, flight_path_an
 
 # -- centrifugal acceleration (2.5) and its effect (2.6) -------------------------------------
 
-def centrifugal_acceleration_enu(radius, latitude, omega):
+def centrifugal_acceleration_enu(radius: Numeric, latitude: Numeric,
+                                 omega: Numeric) -> tuple[Numeric, Numeric, Numeric]:
     """(a_E1, a_N1, a_U1) of eq. (2.5): -omega x (omega x R) in ENU components."""
     R, tau = radius, latitude
     a_E1 = 0 * R                                                                 # (2.5)
@@ -162,7 +165,8 @@ def centrifugal_acceleration_enu(radius, latitude, omega):
     return a_E1, a_N1, a_U1
 
 
-def centrifugal_terms(radius, latitude, speed, flight_path_angle, heading, omega):
+def centrifugal_terms(radius: Numeric, latitude: Numeric, speed: Numeric, flight_path_angle: Numeric, heading: Numeric,
+                      omega: Numeric) -> tuple[Numeric, Numeric, Numeric]:
     """(a_V1, a_gamma1, a_psi1) of eq. (2.6): eq. (2.3) applied to eq. (2.5). Printed correctly
     (the sign errors of the printed 2.3 row 1 and 2.5 a_U1 cancel in a_V1)."""
     R, tau, V, gamma, psi = radius, latitude, speed, flight_path_angle, heading
@@ -176,7 +180,8 @@ def centrifugal_terms(radius, latitude, speed, flight_path_angle, heading, omega
 
 # -- Coriolis acceleration (2.7-2.9) and its effect (2.10) -----------------------------------
 
-def coriolis_acceleration_enu(speed, flight_path_angle, heading, latitude, omega):
+def coriolis_acceleration_enu(speed: Numeric, flight_path_angle: Numeric, heading: Numeric, latitude: Numeric,
+                              omega: Numeric) -> tuple[Numeric, Numeric, Numeric]:
     """(a_E2, a_N2, a_U2): the Coriolis acceleration -2 omega x V in ENU (eqs. 2.7-2.9)."""
     V, gamma, psi, tau = speed, flight_path_angle, heading, latitude
     ct, st = ca.cos(tau), ca.sin(tau)
@@ -192,7 +197,8 @@ def coriolis_acceleration_enu(speed, flight_path_angle, heading, latitude, omega
     return a_E2, a_N2, a_U2
 
 
-def coriolis_terms(latitude, flight_path_angle, heading, omega):
+def coriolis_terms(latitude: Numeric, flight_path_angle: Numeric, heading: Numeric,
+                   omega: Numeric) -> tuple[Numeric, Numeric, Numeric]:
     """(a_V2, a_gamma2, a_psi2) of eq. (2.10): eq. (2.3) applied to -2 omega x V. Printed correctly."""
     tau, gamma, psi = latitude, flight_path_angle, heading
     a_V2 = 0 * tau                                                               # (2.10)
@@ -203,7 +209,8 @@ def coriolis_terms(latitude, flight_path_angle, heading, omega):
 
 # -- turning of the local frame along the path (2.11) ----------------------------------------
 
-def transport_terms(radius, latitude, speed, flight_path_angle, heading):
+def transport_terms(radius: Numeric, latitude: Numeric, speed: Numeric, flight_path_angle: Numeric,
+                    heading: Numeric) -> tuple[Numeric, Numeric]:
     """(a_gammaV, a_psiV) of eq. (2.11): turning of (gamma, psi) because the local ENU frame
     turns as the vehicle moves over the sphere (figs. 2.8-2.10)."""
     R, tau, V, gamma, psi = radius, latitude, speed, flight_path_angle, heading
@@ -219,7 +226,8 @@ def transport_terms(radius, latitude, speed, flight_path_angle, heading):
 
 # -- thrust, drag, lift, gravity (2.12) ------------------------------------------------------
 
-def force_terms(speed, flight_path_angle, thrust, alpha, bank_mu, drag, lift, mass, gravity):
+def force_terms(speed: Numeric, flight_path_angle: Numeric, thrust: Numeric, alpha: Numeric, bank_mu: Numeric,
+                drag: Numeric, lift: Numeric, mass: Numeric, gravity: Numeric) -> tuple[Numeric, Numeric, Numeric]:
     """(a_V3, a_gamma3, a_psi3) of eq. (2.12): thrust T along X_b, drag D along -X_V, lift L along
     n = cos(mu) Y_Gamma + sin(mu) Z_Psi, and gravity g along -U (see the module docstring)."""
     V, gamma, T, D, L, m, g = speed, flight_path_angle, thrust, drag, lift, mass, gravity
@@ -232,7 +240,8 @@ def force_terms(speed, flight_path_angle, thrust, alpha, bank_mu, drag, lift, ma
 
 # -- the sum (2.4) = (2.13) ------------------------------------------------------------------
 
-def spherical_derivatives(state, thrust, alpha, bank_mu, drag, lift, mass, mu_gravity, omega):
+def spherical_derivatives(state: Numeric, thrust: Numeric, alpha: Numeric, bank_mu: Numeric, drag: Numeric,
+                          lift: Numeric, mass: Numeric, mu_gravity: Numeric, omega: Numeric) -> Numeric:
     """d/dt of (lambda, tau, R, V, gamma, psi), eqs. (2.2) and (2.4)/(2.13), as a 6x1 CasADi column.
 
     ``state`` = (longitude, latitude, radius, speed, flight_path_angle, heading) (sequence or
@@ -257,7 +266,7 @@ def spherical_derivatives(state, thrust, alpha, bank_mu, drag, lift, mass, mu_gr
 
 # -- force directions (fig. 2.5) -------------------------------------------------------------
 
-def velocity_frame_axes_enu(flight_path_angle, heading):
+def velocity_frame_axes_enu(flight_path_angle: Numeric, heading: Numeric) -> tuple[Numeric, Numeric, Numeric]:
     """(X_V, Y_Gamma, Z_Psi) as ENU 3x1 columns (fig. 2.5; rows of frames.velocity_frame_matrix)."""
     cg, sg = ca.cos(flight_path_angle), ca.sin(flight_path_angle)
     cp, sp = ca.cos(heading), ca.sin(heading)
@@ -267,7 +276,8 @@ def velocity_frame_axes_enu(flight_path_angle, heading):
     return x_v, y_gamma, z_psi
 
 
-def applied_force_enu(flight_path_angle, heading, thrust, alpha, bank_mu, drag, lift):
+def applied_force_enu(flight_path_angle: Numeric, heading: Numeric, thrust: Numeric, alpha: Numeric, bank_mu: Numeric,
+                      drag: Numeric, lift: Numeric) -> Numeric:
     """F = T X_b - D X_V + L n in ENU components (N), with n = cos(mu) Y_Gamma + sin(mu) Z_Psi and
     X_b = cos(alpha) X_V + sin(alpha) n: the force that eq. (2.12) projects."""
     x_v, y_gamma, z_psi = velocity_frame_axes_enu(flight_path_angle, heading)
@@ -278,7 +288,7 @@ def applied_force_enu(flight_path_angle, heading, thrust, alpha, bank_mu, drag, 
 
 # -- conversions to and from ECI Cartesian ---------------------------------------------------
 
-def spherical_from_cartesian(r_eci, v_eci, t, omega):
+def spherical_from_cartesian(r_eci: Numeric, v_eci: Numeric, t: Numeric, omega: Numeric) -> Numeric:
     """(lambda, tau, R, V, gamma, psi) as a 6x1 column from ECI position and inertial velocity.
 
     lambda = atan2(y, x) - omega t (Earth-fixed longitude, ECI and Earth-fixed frames coincide at
@@ -299,7 +309,7 @@ def spherical_from_cartesian(r_eci, v_eci, t, omega):
                       speed, flight_path_angle, heading)
 
 
-def cartesian_from_spherical(state, t, omega):
+def cartesian_from_spherical(state: Numeric, t: Numeric, omega: Numeric) -> tuple[Numeric, Numeric]:
     """(r_eci, v_eci) as 3x1 columns from (lambda, tau, R, V, gamma, psi) at time ``t``.
 
     r = R U (eq. 2.1 with the inertial longitude lambda + omega t); v = V X_V + omega x r.

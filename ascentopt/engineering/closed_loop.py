@@ -33,8 +33,10 @@ from __future__ import annotations
 
 import json
 import math
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -53,7 +55,18 @@ from .closed_loop_law import (
     desired_climb_rate,
     phase_roles,
 )
-from .closed_loop_timing import TurnPrediction, predict_turn_time, predicted_altitude, predicted_altitudes
+from .closed_loop_timing import (
+    IgnitionTime,
+    TurnPrediction,
+    predict_turn_time,
+    predicted_altitude,
+    predicted_altitudes,
+)
+
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
+
+    from ..mission.problem import MissionProblem
 
 __all__ = [
     "ThesisClosedLoopLaw", "ClosedLoopResult", "fly_closed_loop", "write_closed_loop_report",
@@ -93,11 +106,12 @@ class ClosedLoopResult:
     payload_mass: float
     gamma_rates: tuple[float, float]
     prediction: TurnPrediction | None
-    parameters: dict
-    calibration: list[dict] = field(default_factory=list)
-    criteria: dict = field(default_factory=dict)
+    parameters: dict[str, Any]
+    calibration: list[dict[str, Any]] = field(default_factory=list)
+    criteria: dict[str, Any] = field(default_factory=dict)
 
-    def to_dict(self) -> dict:
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready: the outcome, the insertion, the times, the law's parameters, the events."""
         ins = self.insertion
         return {
             "problem": self.problem_name,
@@ -124,6 +138,7 @@ class ClosedLoopResult:
         }
 
     def summary_text(self) -> str:
+        """A few lines for the terminal: reached or not, why, t1, t2, cut-off, the orbit."""
         ins = self.insertion
         return "\n".join([
             f"{self.problem_name}: thesis closed-loop law "
@@ -139,7 +154,8 @@ class ClosedLoopResult:
 
 
 def measure_gamma_rates(flight: Flight, turn_time: float, roles: PhaseRoles | None = None,
-                        previous=(THESIS_GAMMA_RATE_BURN, THESIS_GAMMA_RATE_COAST)) -> tuple[float, float]:
+                        previous: tuple[float, float] = (THESIS_GAMMA_RATE_BURN, THESIS_GAMMA_RATE_COAST),
+                        ) -> tuple[float, float]:
     """Mean inertial flight-path-angle rates (rad/s) of a flight that turned at ``turn_time``:
     from t1 to the end of the turn burn, and from there to ignition (``previous`` where a span is
     shorter than 1 s)."""
@@ -149,7 +165,7 @@ def measure_gamma_rates(flight: Flight, turn_time: float, roles: PhaseRoles | No
     burn_end = flight.phases[roles.turn_burn].end_time
     ignition = flight.phases[roles.ignition_coast].end_time
 
-    def at(t):
+    def at(t: float) -> float:
         return float(np.interp(t, time, gamma))
 
     burn = (at(burn_end) - at(turn_time)) / (burn_end - turn_time) if burn_end - turn_time >= 1 else previous[0]
@@ -157,14 +173,14 @@ def measure_gamma_rates(flight: Flight, turn_time: float, roles: PhaseRoles | No
     return float(burn), float(coast)
 
 
-def fly_closed_loop(problem, *, target_altitude: float | None = None, turn_time: float | None = None,
-                    gain: float = DEFAULT_GAIN, altitude_feedback: bool = True,
+def fly_closed_loop(problem: MissionProblem, *, target_altitude: float | None = None,
+                    turn_time: float | None = None, gain: float = DEFAULT_GAIN, altitude_feedback: bool = True,
                     turn_time_error_s: float = 0.0, ignition_time_error_s: float = 0.0,
-                    gamma_rates="calibrated", speed_model: str = "integrated",
-                    predicted_ignition_time="apogee",
+                    gamma_rates: str | Sequence[float] = "calibrated", speed_model: str = "integrated",
+                    predicted_ignition_time: IgnitionTime = "apogee",
                     payload_mass: float | None = None, model: FlightModel | None = None,
                     altitude_tolerance: float = 5e3, eccentricity_tolerance: float = 5e-3,
-                    **law_options) -> ClosedLoopResult:
+                    **law_options: Any) -> ClosedLoopResult:
     """Fly ``problem`` with :class:`ThesisClosedLoopLaw` (see the module docstring).
 
     ``target_altitude`` (m) defaults to the mission's target; ``turn_time`` (s) to the prediction
@@ -177,18 +193,20 @@ def fly_closed_loop(problem, *, target_altitude: float | None = None, turn_time:
     h_target = (problem.target.semi_major_axis - problem.earth.radius
                 if target_altitude is None else float(target_altitude))
 
-    def law(**kw) -> ThesisClosedLoopLaw:
+    def law(**kw: Any) -> ThesisClosedLoopLaw:
         return ThesisClosedLoopLaw(problem, target_altitude=h_target, gain=gain,
                                    altitude_feedback=altitude_feedback, **law_options, **kw)
 
-    def fly(the_law) -> Flight:
+    def fly(the_law: ThesisClosedLoopLaw) -> Flight:
         return simulate(problem, the_law, payload_mass=payload_mass, model=model)
 
-    prediction, calibration, last = None, [], None
+    prediction: TurnPrediction | None = None
+    calibration: list[dict[str, Any]] = []
+    last: tuple[float, Flight] | None = None
     if turn_time is None:
         preflight = fly(law(turn_time=None, preflight=True))
 
-        def predict(rates):
+        def predict(rates: tuple[float, float]) -> TurnPrediction:
             return predict_turn_time(problem, preflight, h_target, gamma_rates=rates,
                                      ignition_time=predicted_ignition_time, speed_model=speed_model)
 
@@ -198,7 +216,7 @@ def fly_closed_loop(problem, *, target_altitude: float | None = None, turn_time:
         elif isinstance(gamma_rates, str) and gamma_rates == "calibrated":
             rates, prediction, last, calibration = _calibrate(problem, fly, law, predict, roles)
         else:
-            rates = tuple(float(r) for r in gamma_rates)
+            rates = _rate_pair(gamma_rates)
             prediction = predict(rates)
         turn_time = prediction.turn_time
         if turn_time is None:
@@ -226,7 +244,16 @@ def fly_closed_loop(problem, *, target_altitude: float | None = None, turn_time:
                       "speed_model": speed_model, "predicted_ignition_time_s": predicted_ignition_time})
 
 
-def _calibrate(problem, fly, law, predict, roles):
+def _rate_pair(rates: Sequence[Any]) -> tuple[float, float]:
+    """(burn, coast) gamma rates as floats, rad/s."""
+    burn, coast = rates
+    return float(burn), float(coast)
+
+
+def _calibrate(problem: MissionProblem, fly: Callable[[ThesisClosedLoopLaw], Flight],
+               law: Callable[..., ThesisClosedLoopLaw], predict: Callable[[tuple[float, float]], TurnPrediction],
+               roles: PhaseRoles) -> tuple[tuple[float, float], TurnPrediction, tuple[float, Flight] | None,
+                                            list[dict[str, Any]]]:
     """The thesis's procedure for the (3.2) rates (section 3.2: "directly from simulation"): t1 from
     the current rates, fly, measure the rates, predict t1 again; the fixed point t1 = F(t1) is found
     by secant steps on F(t1) - t1 (plain iteration oscillates: F' ~ -0.7), relaxed steps where the
@@ -235,8 +262,10 @@ def _calibrate(problem, fly, law, predict, roles):
     prediction, (t1, flight) of the last flight or None, history)."""
     rates = (THESIS_GAMMA_RATE_BURN, THESIS_GAMMA_RATE_COAST)
     prediction = predict(rates)
-    history, last = [], None
-    t, previous = prediction.turn_time, None
+    history: list[dict[str, Any]] = []
+    last: tuple[float, Flight] | None = None
+    t = prediction.turn_time
+    previous: tuple[float, float] | None = None
     for _ in range(CALIBRATION_ITERATIONS):
         if t is None:
             break
@@ -261,8 +290,10 @@ def _calibrate(problem, fly, law, predict, roles):
     return rates, prediction, last, history
 
 
-def _assemble(problem, flight, law, roles, h_target, turn_nominal, ignition_nominal, rates, prediction,
-              calibration, altitude_tolerance, eccentricity_tolerance, extra) -> ClosedLoopResult:
+def _assemble(problem: MissionProblem, flight: Flight, law: ThesisClosedLoopLaw, roles: PhaseRoles,
+              h_target: float, turn_nominal: float, ignition_nominal: float | None, rates: tuple[float, float],
+              prediction: TurnPrediction | None, calibration: list[dict[str, Any]], altitude_tolerance: float,
+              eccentricity_tolerance: float, extra: dict[str, Any]) -> ClosedLoopResult:
     ins = flight.insertion
     last = flight.phases[roles.final_burn]
     left = 0.0
@@ -295,10 +326,10 @@ def _assemble(problem, flight, law, roles, h_target, turn_nominal, ignition_nomi
     return ClosedLoopResult(
         problem.name, reached, reason, ins, flight, h_target, law.flown_turn_time, turn_nominal,
         last.start_time, ignition_nominal, ins.time, by_speed, left, flight.payload_mass,
-        tuple(float(r) for r in rates), prediction, parameters, calibration, criteria)
+        _rate_pair(rates), prediction, parameters, calibration, criteria)
 
 
-def write_closed_loop_report(result: ClosedLoopResult, out_dir) -> list[Path]:
+def write_closed_loop_report(result: ClosedLoopResult, out_dir: str | Path) -> list[Path]:
     """Write ``closed_loop.json`` (result, parameters and the delta-v budget in both frames) and
     ``closed_loop.png`` (altitude, speed, flight-path angle, pitch against time) into ``out_dir``;
     return the paths."""
@@ -316,7 +347,7 @@ def write_closed_loop_report(result: ClosedLoopResult, out_dir) -> list[Path]:
     return [json_path, png_path]
 
 
-def closed_loop_figure(result: ClosedLoopResult):
+def closed_loop_figure(result: ClosedLoopResult) -> Figure:
     """Four panels (altitude, inertial speed, flight-path angle, pitch) with t1, t2 and cut-off."""
     from ..plotting import new_figure
 
@@ -347,7 +378,7 @@ def closed_loop_figure(result: ClosedLoopResult):
     return fig
 
 
-def _finite(value):
+def _finite(value: Any) -> Any:
     """Non-finite floats (an infinite turn time: no pitch-over) as None, so the JSON is strict."""
     if isinstance(value, float) and not math.isfinite(value):
         return None
@@ -358,7 +389,7 @@ def _finite(value):
     return value
 
 
-def _json_default(value):
+def _json_default(value: Any) -> Any:
     if isinstance(value, (np.floating, np.integer)):
         return value.item()
     if isinstance(value, np.ndarray):

@@ -71,12 +71,22 @@ Choices the thesis leaves open (parameters, with the reasons for the defaults):
 from __future__ import annotations
 
 import math
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from ..errors import ProblemError
 from ..mission.launch import launch_geometry
+
+if TYPE_CHECKING:
+    from ..mission.problem import MissionProblem
+
+#: an event of the steering-law protocol: g(t, x), the phase ends where it crosses zero
+Event = Callable[[float, np.ndarray], float]
+#: rows (altitude minus target altitude, km; desired climb rate, m/s) of a Table 4.1
+ClimbRateTable = Sequence[tuple[float, float]]
 
 __all__ = [
     "THESIS_TABLE_4_1", "THESIS_GAMMA_RATE_BURN", "THESIS_GAMMA_RATE_COAST",
@@ -119,7 +129,7 @@ class PhaseRoles:
     final_burn: int       # the last burn (stage 3), ended by (4.7)
 
 
-def phase_roles(problem) -> PhaseRoles:
+def phase_roles(problem: MissionProblem) -> PhaseRoles:
     """The thesis's layout: ..., burn, coast, burn (last). Raises ValueError otherwise."""
     phases = problem.phases
     n = len(phases)
@@ -129,7 +139,7 @@ def phase_roles(problem) -> PhaseRoles:
     return PhaseRoles(n - 3, n - 2, n - 1)
 
 
-def desired_climb_rate(altitude_error: float, table=THESIS_TABLE_4_1) -> float:
+def desired_climb_rate(altitude_error: float, table: ClimbRateTable = THESIS_TABLE_4_1) -> float:
     """Table 4.1: desired h_dot (m/s) for ``altitude_error`` = h - h_target (m); linear
     interpolation between rows, the end rows beyond +-20 km."""
     errors = np.array([row[0] for row in table]) * 1e3
@@ -137,13 +147,14 @@ def desired_climb_rate(altitude_error: float, table=THESIS_TABLE_4_1) -> float:
     return float(np.interp(altitude_error, errors, rates))
 
 
-def _phase_start_times(problem) -> list[float | None]:
+def _phase_start_times(problem: MissionProblem) -> list[float | None]:
     """Start time of each phase while the phases before it are fixed (None after a free one)."""
-    out, t = [], 0.0
+    out: list[float | None] = []
+    t: float | None = 0.0
     for phase in problem.phases:
         out.append(t)
         if t is not None:
-            t = t + phase.duration if phase.fixed else None
+            t = t + phase.duration if phase.duration is not None else None     # fixed or free
     return out
 
 
@@ -158,14 +169,14 @@ class ThesisClosedLoopLaw:
     flies the nominal case first).
     """
 
-    def __init__(self, problem, turn_time: float | None, *, target_altitude: float | None = None,
+    def __init__(self, problem: MissionProblem, turn_time: float | None, *, target_altitude: float | None = None,
                  gain: float = DEFAULT_GAIN, altitude_feedback: bool = True,
                  turn_time_error_s: float = 0.0, ignition_time: float | None = None,
                  ignition_time_error_s: float = 0.0, kick_angle_deg: float = DEFAULT_KICK_DEG,
                  kick_start_s: float | None = None, kick_duration_s: float = DEFAULT_KICK_DURATION,
-                 lookahead_s: float = THESIS_LOOKAHEAD, climb_rate_table=THESIS_TABLE_4_1,
+                 lookahead_s: float = THESIS_LOOKAHEAD, climb_rate_table: ClimbRateTable = THESIS_TABLE_4_1,
                  feedback_limit_deg: float = DEFAULT_FEEDBACK_LIMIT_DEG,
-                 range_reference: str = "inertial", preflight: bool = False):
+                 range_reference: str = "inertial", preflight: bool = False) -> None:
         if range_reference not in ("inertial", "earth-fixed"):
             raise ValueError(f"range_reference must be 'inertial' or 'earth-fixed', got {range_reference!r}")
         if ignition_time is None and ignition_time_error_s and not preflight:
@@ -209,7 +220,7 @@ class ThesisClosedLoopLaw:
     def flown_ignition_time(self) -> float | None:
         return None if self.ignition_time is None else self.ignition_time + self.ignition_time_error_s
 
-    def parameters(self) -> dict:
+    def parameters(self) -> dict[str, Any]:
         """JSON-ready settings of the law (SI, angles in deg)."""
         return {
             "turn_time_s": None if math.isinf(self.turn_time) else self.turn_time,
@@ -229,7 +240,7 @@ class ThesisClosedLoopLaw:
         }
 
     # -- pieces ---------------------------------------------------------------------------------
-    def range_angle(self, time: float, state) -> float:
+    def range_angle(self, time: float, state: np.ndarray) -> float:
         """2 pi R_a / R_c: the range (ground arc from the launch point) as an angle, rad."""
         r = state[0:3]
         if self.range_reference == "inertial":
@@ -240,7 +251,7 @@ class ThesisClosedLoopLaw:
         cos_arc = float(fixed @ self.pad) / float(np.linalg.norm(fixed))
         return math.acos(max(-1.0, min(1.0, cos_arc)))
 
-    def air_velocity_pitch(self, state) -> float:
+    def air_velocity_pitch(self, state: np.ndarray) -> float:
         """Pitch of the air-relative velocity's projection on the launch plane (vertical below
         1 m/s, where its direction means nothing), rad."""
         r, v = state[0:3], state[3:6]
@@ -250,7 +261,7 @@ class ThesisClosedLoopLaw:
             return math.pi / 2
         return math.atan2(up, down)
 
-    def feedback_angle(self, state) -> float:
+    def feedback_angle(self, state: np.ndarray) -> float:
         """theta_f of (4.5), limited to +-feedback_limit, rad."""
         r, v = state[0:3], state[3:6]
         radius = float(np.linalg.norm(r))
@@ -261,12 +272,13 @@ class ThesisClosedLoopLaw:
         theta_f = self.gain * (desired - climb) / speed
         return max(-self.feedback_limit, min(self.feedback_limit, theta_f))
 
-    def thesis_pitch(self, phase_index: int, time: float, state) -> float:
+    def thesis_pitch(self, phase_index: int, time: float, state: np.ndarray) -> float:
         """The thesis's Euler pitch theta_c (rad; 0 vertical, -pi/2 horizontal at the pad)."""
         return self.attitude(phase_index, time, state)[0] - math.pi / 2
 
     # -- the steering-law protocol of simulate() -------------------------------------------------
-    def attitude(self, phase_index: int, time: float, state) -> tuple[float, float]:
+    def attitude(self, phase_index: int, time: float, state: np.ndarray) -> tuple[float, float]:
+        """(pitch, yaw) commanded at ``time`` in phase ``phase_index``, rad (steps 1-4 and 6)."""
         if time < self.flown_turn_time:
             if time <= self.kick_start:
                 return math.pi / 2, 0.0
@@ -280,13 +292,15 @@ class ThesisClosedLoopLaw:
             pitch += self.feedback_angle(state)                                  # (4.6)
         return pitch, 0.0
 
-    def start_phase(self, phase_index: int, time: float, state) -> None:
+    def start_phase(self, phase_index: int, time: float, state: np.ndarray) -> None:
+        """Record when phase ``phase_index`` started (its events are timed from it)."""
         self.phase_start[phase_index] = float(time)
 
-    def events(self, phase_index: int):
+    def events(self, phase_index: int) -> list[Event]:
+        """The events that end phase ``phase_index``: ignition (step 5) and cut-off (step 7)."""
         start = self.phase_start.get(phase_index, 0.0)
 
-        def soon(g):
+        def soon(g: Event) -> Event:
             # fires at once when g >= 0 at the start of the phase (no sign change otherwise)
             return lambda t, x: min(g(t, x), t - start - _IMMEDIATE)
 
@@ -295,8 +309,8 @@ class ThesisClosedLoopLaw:
                 return [lambda t, x: t - start - _IMMEDIATE]
             return []
         if phase_index == self.roles.ignition_coast:
-            if self.ignition_time is not None:
-                ignition = self.flown_ignition_time
+            ignition = self.flown_ignition_time           # None when ignition_time is
+            if ignition is not None:
                 return [soon(lambda t, x: t - ignition)]
             return [soon(self._ignition_prediction_margin), soon(self._prediction_falling)]
         if phase_index == self.roles.final_burn:
@@ -304,13 +318,13 @@ class ThesisClosedLoopLaw:
         return []
 
     # -- events -----------------------------------------------------------------------------------
-    def _ignition_prediction_margin(self, time, state) -> float:
+    def _ignition_prediction_margin(self, time: float, state: np.ndarray) -> float:
         """(3.3): h(t2) + lookahead V sin(gamma) - h_target, m."""
         r, v = state[0:3], state[3:6]
         radius = float(np.linalg.norm(r))
         return radius - self.radius + self.lookahead * float(r @ v) / radius - self.target_altitude
 
-    def _prediction_falling(self, time, state) -> float:
+    def _prediction_falling(self, time: float, state: np.ndarray) -> float:
         """-(d/dt) of the (3.3) prediction in free flight (point-mass gravity), m/s: positive once the
         prediction h + L h_dot has peaked, i.e. the target can no longer be reached by waiting."""
         r, v = np.asarray(state[0:3], float), np.asarray(state[3:6], float)
@@ -320,7 +334,7 @@ class ThesisClosedLoopLaw:
         climb_rate = (float(v @ v) + float(r @ gravity)) / radius - climb ** 2 / radius
         return -(climb + self.lookahead * climb_rate)
 
-    def _cutoff(self, time, state) -> float:
+    def _cutoff(self, time: float, state: np.ndarray) -> float:
         """(4.7): inertial speed minus the circular speed sqrt(GM/R), m/s."""
         radius = float(np.linalg.norm(state[0:3]))
         return float(np.linalg.norm(state[3:6])) - math.sqrt(self.mu / radius)

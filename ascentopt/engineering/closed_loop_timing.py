@@ -12,8 +12,10 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ..errors import ProblemError
 from ..mission.launch import phase_propulsion
@@ -26,10 +28,18 @@ from .closed_loop_law import (
     phase_roles,
 )
 
+if TYPE_CHECKING:
+    from ..mission.problem import MissionProblem
+    from ..simulate.forward import Flight
+
+#: (3.2)'s assumed t2: "apogee" (where the predicted gamma reaches 0) or a time, s
+IgnitionTime = str | float
+
 __all__ = ["predicted_altitudes", "predicted_altitude", "predict_turn_time", "TurnPrediction"]
 
 
-def _predicted_ignition(turn_time, gamma1, burn_end, rates, ignition_time, horizon):
+def _predicted_ignition(turn_time: ArrayLike, gamma1: ArrayLike, burn_end: float, rates: tuple[float, float],
+                        ignition_time: IgnitionTime, horizon: float) -> np.ndarray:
     """t2 of the prediction (arrays over candidate turn times): a fixed time, or where the
     predicted gamma reaches 0 ("apogee"), at most ``horizon``."""
     turn_time, gamma1 = np.asarray(turn_time, float), np.asarray(gamma1, float)
@@ -48,9 +58,10 @@ def _predicted_ignition(turn_time, gamma1, burn_end, rates, ignition_time, horiz
     return np.where(gamma1 <= 0, turn_time, np.maximum(t2, turn_time))
 
 
-def predicted_altitudes(problem, turn_times, states, *, gamma_rates=(THESIS_GAMMA_RATE_BURN,
-                        THESIS_GAMMA_RATE_COAST), ignition_time="apogee",
-                        speed_model: str = "integrated", steps: int = 200):
+def predicted_altitudes(problem: MissionProblem, turn_times: ArrayLike, states: ArrayLike, *,
+                        gamma_rates: tuple[float, float] = (THESIS_GAMMA_RATE_BURN, THESIS_GAMMA_RATE_COAST),
+                        ignition_time: IgnitionTime = "apogee", speed_model: str = "integrated",
+                        steps: int = 200) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(3.2) for many candidate turn times at once: arrays (h(t2) in m, gamma(t2) in rad, t2 in s)
     for the vehicle in ``states`` (columns [r, v, m, ...], ECI, SI) turning at ``turn_times``.
 
@@ -87,12 +98,12 @@ def predicted_altitudes(problem, turn_times, states, *, gamma_rates=(THESIS_GAMM
     t2 = _predicted_ignition(t1, gamma1, burn_end, gamma_rates, ignition_time, horizon)
     mid = np.minimum(np.maximum(burn_end, t1), t2)          # end of the burn segment
 
-    def gamma(t):
+    def gamma(t: Any) -> Any:
         return gamma1 + rate_burn * (np.minimum(t, burn_end) - t1) + rate_coast * np.maximum(t - burn_end, 0.0)
 
     earth_radius = problem.earth.radius
     if speed_model == "constant":
-        def piece(a, b, g_a, rate):
+        def piece(a: Any, b: Any, g_a: Any, rate: float) -> Any:
             if abs(rate) < 1e-12:
                 return np.sin(g_a) * (b - a)
             return (np.cos(g_a) - np.cos(g_a + rate * (b - a))) / rate
@@ -102,7 +113,7 @@ def predicted_altitudes(problem, turn_times, states, *, gamma_rates=(THESIS_GAMM
     thrust, mass_flow = propulsion.vacuum_thrust, propulsion.mass_flow
     mu = problem.earth.mu
 
-    def rates(t, h, vel, burning):
+    def rates(t: Any, h: Any, vel: Any, burning: bool) -> tuple[Any, Any]:
         g = gamma(t)
         gravity = mu / (earth_radius + h) ** 2
         accel = thrust / (mass - mass_flow * (t - t1)) * np.cos(g) if burning else 0.0
@@ -123,13 +134,14 @@ def predicted_altitudes(problem, turn_times, states, *, gamma_rates=(THESIS_GAMM
     return h, gamma(t2), t2
 
 
-def predicted_altitude(problem, turn_time: float, state, **options) -> tuple[float, float, float]:
+def predicted_altitude(problem: MissionProblem, turn_time: float, state: ArrayLike,
+                       **options: Any) -> tuple[float, float, float]:
     """(3.2) for one candidate: (h(t2) m, gamma(t2) rad, t2 s); see :func:`predicted_altitudes`."""
     h, g, t2 = predicted_altitudes(problem, [turn_time], np.asarray(state, float).reshape(-1, 1), **options)
     return float(h[0]), float(g[0]), float(t2[0])
 
 
-def _first_crossing(times, values, level) -> float | None:
+def _first_crossing(times: np.ndarray, values: np.ndarray, level: float) -> float | None:
     """First time at which ``values`` reaches ``level`` (linear interpolation), or None."""
     above = np.nonzero(values >= level)[0]
     if not above.size:
@@ -153,11 +165,12 @@ class TurnPrediction:
     ignition_times: np.ndarray      # predicted t2, s
     gamma_rates: tuple[float, float]
     speed_model: str
-    ignition_time: object           # "apogee" or the assumed t2, s
+    ignition_time: IgnitionTime     # "apogee" or the assumed t2, s
 
 
-def predict_turn_time(problem, preflight, target_altitude: float, *, gamma_rates=(THESIS_GAMMA_RATE_BURN,
-                      THESIS_GAMMA_RATE_COAST), ignition_time="apogee", speed_model: str = "integrated",
+def predict_turn_time(problem: MissionProblem, preflight: Flight, target_altitude: float, *,
+                      gamma_rates: tuple[float, float] = (THESIS_GAMMA_RATE_BURN, THESIS_GAMMA_RATE_COAST),
+                      ignition_time: IgnitionTime = "apogee", speed_model: str = "integrated",
                       max_ignition_gamma_deg: float = THESIS_MAX_IGNITION_GAMMA_DEG) -> TurnPrediction:
     """t1 by (3.2), evaluated at each sample of the turn burn of ``preflight`` (a
     :class:`~ascentopt.simulate.forward.Flight` flown with the gravity turn only).
@@ -177,7 +190,8 @@ def predict_turn_time(problem, preflight, target_altitude: float, *, gamma_rates
     crossings = [_first_crossing(times, heights, target_altitude)]
     if ignition_time != "apogee":
         crossings.append(_first_crossing(times, gammas, math.radians(max_ignition_gamma_deg)))
-    crossings = [t for t in crossings if t is not None]
-    turn = min(crossings) if crossings else None
+    found = [t for t in crossings if t is not None]
+    turn = min(found) if found else None
+    rate_burn, rate_coast = gamma_rates
     return TurnPrediction(turn, times, heights, gammas, ignitions,
-                          tuple(float(r) for r in gamma_rates), speed_model, ignition_time)
+                          (float(rate_burn), float(rate_coast)), speed_model, ignition_time)

@@ -37,11 +37,18 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Any
 
 import casadi as ca
 import numpy as np
 
 from ..mission.launch import launch_geometry, make_dynamics, phase_propulsion
+
+if TYPE_CHECKING:
+    from ..dynamics.point_mass import PointMassDynamics, Propulsion
+    from ..mission.problem import MissionProblem
+    from ..models.atmosphere import Atmosphere
+    from ..models.earth import Earth
 
 __all__ = ["DeltaVBudget", "delta_v_budget", "FRAMES"]
 
@@ -64,10 +71,11 @@ class DeltaVBudget:
     rotation: float            # in the rates (earth-relative); 0 for inertial
     initial_speed: float       # speed at the first sample (inertial: the Earth-rotation speed)
     final_speed: float
-    phases: list[dict] = field(default_factory=list)
+    phases: list[dict[str, Any]] = field(default_factory=list)
 
     @property
     def losses(self) -> float:
+        """steering + gravity + drag + back pressure, m/s."""
         return self.steering + self.gravity + self.drag + self.back_pressure
 
     @property
@@ -87,6 +95,7 @@ class DeltaVBudget:
 
     @property
     def relative_closure_error(self) -> float:
+        """closure_error / achieved (inf when nothing was achieved)."""
         return self.closure_error / self.achieved if self.achieved else math.inf
 
     @property
@@ -94,7 +103,8 @@ class DeltaVBudget:
         """What the Earth's rotation adds: the pad speed (inertial) or the centrifugal work."""
         return self.initial_speed if self.frame == "inertial" else self.rotation
 
-    def to_dict(self) -> dict:
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready: every term, the speeds, the closure and the per-phase rows (m/s)."""
         return {
             "frame": self.frame,
             "ideal_m_s": self.ideal,
@@ -113,7 +123,8 @@ class DeltaVBudget:
         }
 
 
-def _integrand_function(dynamics, propulsion, earth, atmosphere, frame: str) -> ca.Function:
+def _integrand_function(dynamics: PointMassDynamics, propulsion: Propulsion, earth: Earth, atmosphere: Atmosphere,
+                        frame: str) -> ca.Function:
     """(x[9], u[3]) -> per-unit-time terms (ideal, steering, gravity, drag, back_pressure,
     rotation) and the frame's speed."""
     x = ca.SX.sym("x", 9)
@@ -142,7 +153,7 @@ def _integrand_function(dynamics, propulsion, earth, atmosphere, frame: str) -> 
     return ca.Function("budget", [x, u], [ca.vertcat(ideal, steering, gravity, drag, back, rotation, speed)])
 
 
-def delta_v_budget(source, problem=None, frame: str = "inertial") -> DeltaVBudget:
+def delta_v_budget(source: Any, problem: MissionProblem | None = None, frame: str = "inertial") -> DeltaVBudget:
     """Budget of a :class:`~ascentopt.simulate.forward.Flight` (its own problem) or of an
     :class:`~ascentopt.results.AscentResult` (pass its ``problem``). Any object with ``phases``
     whose ``series`` carry x, y, z, vx, vy, vz, mass, pitch, yaw (deg), pitch_rate, yaw_rate
@@ -181,5 +192,6 @@ def delta_v_budget(source, problem=None, frame: str = "inertial") -> DeltaVBudge
             totals[name] += value
             row[f"{name}_m_s"] = value
         rows.append(row)
+    assert initial is not None and final is not None     # a mission has at least one phase
     return DeltaVBudget(frame, totals["ideal"], totals["steering"], totals["gravity"], totals["drag"],
                         totals["back_pressure"], totals["rotation"], initial, final, rows)

@@ -26,11 +26,13 @@ from __future__ import annotations
 import math
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
+from typing import Any
 
 import casadi
 
 from ascentopt.constants import G0
 from ascentopt.errors import ModelError
+from ascentopt.symbolic import Numeric
 
 __all__ = ["Engine", "thrust_and_mass_flow", "effective_isp", "gimballed_thrust_body", "MAX_THROTTLE"]
 
@@ -38,7 +40,7 @@ __all__ = ["Engine", "thrust_and_mass_flow", "effective_isp", "gimballed_thrust_
 MAX_THROTTLE = 1.0
 
 
-def _number(name: str, value) -> float:
+def _number(name: str, value: Any) -> float:
     if isinstance(value, bool):
         raise ModelError(f"{name} = {value!r}: must be a number")
     try:
@@ -66,7 +68,7 @@ class Engine:
     throttle_min: float = 1.0
     throttle_max: float = 1.0
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         thrust = _number("vacuum_thrust", self.vacuum_thrust)
         isp = _number("vacuum_isp", self.vacuum_isp)
         exit_area = _number("exit_area", self.exit_area)
@@ -100,15 +102,15 @@ class Engine:
     def throttleable(self) -> bool:
         return self.throttle_min < self.throttle_max
 
-    def thrust(self, ambient_pressure, throttle=1.0):
+    def thrust(self, ambient_pressure: Numeric, throttle: Numeric = 1.0) -> Numeric:
         """Thrust in N: ``throttle * vacuum_thrust - exit_area * ambient_pressure``."""
         return throttle * self.vacuum_thrust - self.exit_area * ambient_pressure
 
-    def mass_flow_rate(self, throttle=1.0):
+    def mass_flow_rate(self, throttle: Numeric = 1.0) -> Numeric:
         """Propellant mass flow in kg/s at the given throttle (independent of pressure)."""
         return throttle * self.mass_flow
 
-    def isp(self, ambient_pressure, throttle=1.0):
+    def isp(self, ambient_pressure: Numeric, throttle: Numeric = 1.0) -> Numeric:
         """Delivered specific impulse in s at ambient pressure: T / (g0 m_dot)."""
         return self.thrust(ambient_pressure, throttle) / (G0 * self.mass_flow_rate(throttle))
 
@@ -170,7 +172,7 @@ def _entries(engines: Iterable[tuple[Engine, int]]) -> list[tuple[Engine, int]]:
     return checked
 
 
-def _throttles(throttle, count: int) -> list:
+def _throttles(throttle: Numeric | Sequence[Numeric], count: int) -> list[Numeric]:
     if isinstance(throttle, (list, tuple)):
         if len(throttle) != count:
             raise ModelError(f"throttle: {len(throttle)} settings for {count} engine entries")
@@ -178,7 +180,8 @@ def _throttles(throttle, count: int) -> list:
     return [throttle] * count
 
 
-def thrust_and_mass_flow(engines: Sequence[tuple[Engine, int]], ambient_pressure, throttle=1.0):
+def thrust_and_mass_flow(engines: Sequence[tuple[Engine, int]], ambient_pressure: Numeric,
+                         throttle: Numeric | Sequence[Numeric] = 1.0) -> tuple[Numeric, Numeric]:
     """Total thrust (N) and total propellant mass flow (kg/s) of engine clusters.
 
     ``engines`` is a list of ``(Engine, count)``; ``throttle`` is one setting for every
@@ -194,13 +197,15 @@ def thrust_and_mass_flow(engines: Sequence[tuple[Engine, int]], ambient_pressure
     return total_thrust, total_flow
 
 
-def effective_isp(engines: Sequence[tuple[Engine, int]], ambient_pressure=0.0, throttle=1.0):
+def effective_isp(engines: Sequence[tuple[Engine, int]], ambient_pressure: Numeric = 0.0,
+                  throttle: Numeric | Sequence[Numeric] = 1.0) -> Numeric:
     """Specific impulse (s) of the whole cluster: total thrust / (g0 total mass flow)."""
     thrust, flow = thrust_and_mass_flow(engines, ambient_pressure, throttle)
     return thrust / (G0 * flow)
 
 
-def gimballed_thrust_body(thrust, pitch_deflection, yaw_deflection, lever_arm):
+def gimballed_thrust_body(thrust: Numeric, pitch_deflection: Numeric, yaw_deflection: Numeric,
+                          lever_arm: Numeric) -> tuple[Numeric, Numeric]:
     """Body-axis force (N) and moment about the centre of mass (N m) of a gimballed engine.
 
     The nozzle sits on the body axis ``lever_arm`` metres aft of the centre of mass (gimbal

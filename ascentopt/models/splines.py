@@ -22,11 +22,13 @@ from dataclasses import dataclass
 
 import casadi as ca
 
+from ..symbolic import Numeric
+
 #: the :class:`SplineProxies` context recording proxies, set only by its ``with`` block
 _active: ContextVar[SplineProxies | None] = ContextVar("ascentopt_spline_proxies", default=None)
 
 
-def call_spline(function: ca.Function, argument):
+def call_spline(function: ca.Function, argument: Numeric) -> Numeric:
     """``function(argument)``, or its second-order proxy inside :class:`SplineProxies`."""
     proxies = _active.get()
     if proxies is not None and isinstance(argument, ca.SX):
@@ -38,9 +40,9 @@ def call_spline(function: ca.Function, argument):
 class _Anchor:
     function: ca.Function
     argument: ca.SX          # the spline's input, an expression of the point's inputs and earlier anchors
-    symbols: list            # y0 (n_in), s0 (n_out), J0 (n_out x n_in), H0 (n_out * n_in x n_in)
+    symbols: list[ca.SX]     # y0 (n_in), s0 (n_out), J0 (n_out x n_in), H0 (n_out * n_in x n_in)
 
-    def values(self, argument):
+    def values(self, argument: ca.SX) -> list[ca.SX]:
         """The anchor's values at ``argument``: y, s(y), s'(y), s''(y) (first and second
         derivatives by CasADi's AD of the spline alone, a few calls)."""
         y = ca.SX.sym("y", argument.numel())
@@ -83,13 +85,14 @@ class SplineProxies:
         return ca.vertcat(*out)
 
     @property
-    def symbols(self) -> list:
+    def symbols(self) -> list[ca.SX]:
         return [symbol for anchor in self.anchors for symbol in anchor.symbols]
 
-    def anchor_values(self) -> list:
+    def anchor_values(self) -> list[ca.SX]:
         """Per symbol of :attr:`symbols`, its value as an expression of the point's inputs
         (anchors in call order: a later spline's argument may use an earlier spline's value)."""
-        known_symbols, known_values = [], []
+        known_symbols: list[ca.SX] = []
+        known_values: list[ca.SX] = []
         for anchor in self.anchors:
             argument = anchor.argument
             if known_symbols:

@@ -12,6 +12,7 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass
+from typing import Any
 
 from .propulsion import Engine
 
@@ -81,7 +82,7 @@ class Vehicle:
     payload_mass: float = 0.0
     reference_area: float = 1.0                  # m^2, aerodynamic reference
     diameter: float | None = None                # m, core diameter (6-DOF)
-    aero: object = None                          # an aero model (see ascentopt.models.aero)
+    aero: Any = None                             # an AerodynamicModel (ascentopt.models.aero); None: mass only
 
     @property
     def elements(self) -> tuple[PropulsiveElement, ...]:

@@ -18,13 +18,22 @@ densities:
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 
 from ..dynamics.point_mass import N_STATES
 from ..results import SolutionDuals
+from ..transcription import Mesh, Transcription
+
+if TYPE_CHECKING:
+    from .nlp import AscentNLP
+
+#: a phase's points: its mesh and the normalised times of its points
+Grid = tuple[Mesh, np.ndarray]
 
 
-def duals_of(nlp, lam_x, lam_g) -> SolutionDuals:
+def duals_of(nlp: AscentNLP, lam_x: np.ndarray, lam_g: np.ndarray) -> SolutionDuals:
     """The multipliers ``lam_x``, ``lam_g`` of a solve of ``nlp`` (an :class:`AscentNLP`) with its
     layout."""
     return SolutionDuals(np.asarray(lam_x, float).ravel(), np.asarray(lam_g, float).ravel(),
@@ -34,7 +43,7 @@ def duals_of(nlp, lam_x, lam_g) -> SolutionDuals:
                          tuple(np.asarray(block.tau, float) for block in nlp.phases))
 
 
-def transfer_multipliers(old: SolutionDuals, new):
+def transfer_multipliers(old: SolutionDuals, new: AscentNLP) -> tuple[np.ndarray, np.ndarray] | None:
     """(lam_x, lam_g) of the multipliers ``old`` moved onto NLP ``new`` (an :class:`AscentNLP`):
     the same problem on other meshes, or one with more constraint blocks (the warm-up's problem has
     no angle-of-attack limits; the multipliers of blocks ``old`` lacks start at zero). None when
@@ -84,7 +93,8 @@ def transfer_multipliers(old: SolutionDuals, new):
     return moved_x, np.concatenate(moved_g)
 
 
-def _move_points(scheme, old_grid, new_grid, values, rows: int, n_old: int, n_new: int) -> np.ndarray:
+def _move_points(scheme: Transcription, old_grid: Grid, new_grid: Grid, values: np.ndarray, rows: int, n_old: int,
+                 n_new: int) -> np.ndarray:
     """Per-point multipliers (``rows`` per point, column-major, over the last n points) from the
     (mesh, tau) ``old_grid`` to ``new_grid``."""
     (old_mesh, old_tau), (new_mesh, new_tau) = old_grid, new_grid

@@ -34,14 +34,15 @@ class _AnyPropulsion(Propulsion):
 
 
 def point_settings(dynamics: PointMassDynamics, propulsion: Propulsion, units: CanonicalUnits,
-                   state_scale) -> np.ndarray:
+                   state_scale: np.ndarray) -> np.ndarray:
     """The settings vector of a phase (see the module docstring)."""
     frame = np.asarray(dynamics.launch_frame, dtype=float).ravel(order="F")
     return np.concatenate([[propulsion.vacuum_thrust, propulsion.exit_area, propulsion.mass_flow,
                             float(state_scale[6]), units.length, units.speed], frame])
 
 
-def point_outputs(dynamics: PointMassDynamics, burning: bool, x, u, settings) -> dict:
+def point_outputs(dynamics: PointMassDynamics, burning: bool, x: ca.SX, u: ca.SX,
+                  settings: ca.SX) -> dict[str, ca.SX]:
     """{"xdot": d(x~)/d(t~), path outputs in SI} at scaled states ``x``, controls ``u`` and
     ``settings`` (SX): SI state = x * state scale, SI control = u * control scale (canonical units
     with the settings' length, speed and mass scale)."""

@@ -31,11 +31,18 @@ few metres that add up to a miss the worst few never remove.
 from __future__ import annotations
 
 import heapq
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from ..transcription import Mesh
 from .reintegrate import IntervalErrors
+
+if TYPE_CHECKING:
+    from ..mission.settings import SolverSettings
+
+#: a mesh interval: (phase index, interval index)
+Interval = tuple[int, int]
 
 #: a miss up to this many times the tolerances is closed in one round by the prediction; a
 #: larger one is approached by halving the worst intervals
@@ -54,7 +61,8 @@ WORST_SHARE = 0.25
 TOLERANCE_SHARE = 0.02
 
 
-def refine_meshes(meshes: list[Mesh], errors: list[IntervalErrors], accuracy: dict, settings) -> list[Mesh]:
+def refine_meshes(meshes: list[Mesh], errors: list[IntervalErrors], accuracy: dict[str, float],
+                  settings: SolverSettings) -> list[Mesh]:
     """The phases' meshes with the intervals that make most of the global miss ``accuracy``
     (:func:`ascentopt.optimal.reintegrate.global_errors`) split; ``errors`` their local errors,
     ``settings`` the mission's ``[solver]`` (tolerances)."""
@@ -69,7 +77,8 @@ def refine_meshes(meshes: list[Mesh], errors: list[IntervalErrors], accuracy: di
             for p, mesh in enumerate(meshes)]
 
 
-def _shares(errors: list[IntervalErrors], measured: tuple[float, float], settings) -> dict:
+def _shares(errors: list[IntervalErrors], measured: tuple[float, float],
+            settings: SolverSettings) -> dict[Interval, np.ndarray]:
     """(phase, interval) -> its scaled (position, velocity) shares of the tolerances."""
     final_time = max(float(e.end_times[-1]) for e in errors if e.end_times.size)
     position_shares = [(e.position + e.velocity * (final_time - e.end_times)) / settings.mesh_tolerance
@@ -80,13 +89,13 @@ def _shares(errors: list[IntervalErrors], measured: tuple[float, float], setting
             for p, e in enumerate(errors) for k in range(e.position.size)}
 
 
-def _predicted_pieces(shares: dict) -> dict:
+def _predicted_pieces(shares: dict[Interval, np.ndarray]) -> dict[Interval, int]:
     """Pieces per interval, one at a time to the interval whose share is now largest, until the
     predicted miss is below TARGET_SHARE (or the round's growth is used up)."""
     pieces = dict.fromkeys(shares, 1)
     predicted = sum(shares.values(), np.zeros(2))
 
-    def now(interval) -> np.ndarray:
+    def now(interval: Interval) -> np.ndarray:
         return shares[interval] / pieces[interval] ** ASSUMED_ORDER
 
     # largest current share first; the heap holds (-share, interval) and is refreshed on each split
@@ -104,7 +113,7 @@ def _predicted_pieces(shares: dict) -> dict:
     return pieces
 
 
-def _halve_the_worst(errors: list[IntervalErrors], tolerance: float) -> dict:
+def _halve_the_worst(errors: list[IntervalErrors], tolerance: float) -> dict[Interval, int]:
     """Two pieces for every interval whose local position error is within WORST_SHARE of the
     worst of the ascent or above TOLERANCE_SHARE of the mesh tolerance ``tolerance`` (m)."""
     worst = max(float(e.position.max()) for e in errors if e.position.size)

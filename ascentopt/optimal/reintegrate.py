@@ -26,6 +26,7 @@ import numpy as np
 
 if TYPE_CHECKING:
     from ..results import PhaseSolution
+    from ..transcription import Mesh, Transcription
 
 _TOLERANCE = 1e-12
 
@@ -50,12 +51,12 @@ class PhaseModel:
         values = self._values(states, controls)[1:]
         return {name: np.asarray(v).ravel() for name, v in zip(self.point.name_out()[1:], values)}
 
-    def _values(self, states, controls) -> list:
+    def _values(self, states: np.ndarray, controls: np.ndarray) -> list:
         return self.point.call([states / self.state_scale[:, None],
                                 controls / self.control_scale[:, None], self.settings])
 
 
-def boundary_points(tau: np.ndarray, mesh) -> list[int]:
+def boundary_points(tau: np.ndarray, mesh: Mesh) -> list[int]:
     """Index of the point at each mesh boundary (every transcription has a point there)."""
     return [int(np.argmin(np.abs(tau - b))) for b in mesh.boundaries]
 
@@ -97,7 +98,8 @@ def _phase_integrators(point: ca.Function, nodes: tuple, intervals: int) -> tupl
     return integrator.map(intervals), integrator.mapaccum(intervals)
 
 
-def _integrators(transcription, phase: PhaseSolution, model: PhaseModel):
+def _integrators(transcription: Transcription, phase: PhaseSolution,
+                 model: PhaseModel) -> tuple[ca.Function, ca.Function]:
     nodes = tuple(float(c) for c in transcription.interval_control_nodes())
     return _phase_integrators(model.point, nodes, phase.mesh.intervals)
 
@@ -119,7 +121,7 @@ class IntervalErrors:
     end_times: np.ndarray    # s, of the interval ends
 
 
-def local_errors(transcription, phases: list[PhaseSolution],
+def local_errors(transcription: Transcription, phases: list[PhaseSolution],
                  models: list[PhaseModel]) -> list[IntervalErrors]:
     """Per phase (flown with its model), per mesh interval: position and velocity errors at the
     interval end."""
@@ -141,7 +143,8 @@ def local_errors(transcription, phases: list[PhaseSolution],
     return out
 
 
-def global_errors(transcription, phases: list[PhaseSolution], models: list[PhaseModel]) -> dict[str, float]:
+def global_errors(transcription: Transcription, phases: list[PhaseSolution],
+                  models: list[PhaseModel]) -> dict[str, float]:
     """Fly the whole ascent from lift-off (every phase with its model); largest and insertion
     errors against the NLP."""
     x = phases[0].states[:, 0].copy()

@@ -8,8 +8,14 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
+
+from ..symbolic import Numeric
+
+if TYPE_CHECKING:
+    from ..mission.problem import MissionProblem
 
 
 @dataclass(frozen=True)
@@ -31,7 +37,7 @@ class CanonicalUnits:
         return self.mass * self.acceleration
 
     @classmethod
-    def for_problem(cls, problem) -> CanonicalUnits:
+    def for_problem(cls, problem: MissionProblem) -> CanonicalUnits:
         radius = problem.earth.radius
         return cls(radius, math.sqrt(problem.earth.mu / radius), problem.vehicle.liftoff_mass)
 
@@ -46,11 +52,11 @@ class CanonicalUnits:
         return np.array(self.control_scale_of(self.length / self.speed), dtype=float)
 
     @staticmethod
-    def state_scale_of(length, speed, mass) -> list:
+    def state_scale_of(length: Numeric, speed: Numeric, mass: Numeric) -> list[Numeric]:
         """The state scales for these units (numbers or CasADi symbols)."""
         return [length] * 3 + [speed] * 3 + [mass, 1.0, 1.0]
 
     @staticmethod
-    def control_scale_of(time) -> list:
+    def control_scale_of(time: Numeric) -> list[Numeric]:
         """The control scales for time unit ``time`` (a number or a CasADi symbol)."""
         return [1.0 / time, 1.0 / time, 1.0]

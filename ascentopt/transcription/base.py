@@ -33,9 +33,12 @@ boundary conditions use columns 0 and -1.
 from __future__ import annotations
 
 from abc import ABC, abstractmethod
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
+
+from ..symbolic import Numeric
 
 
 @dataclass(frozen=True)
@@ -68,7 +71,7 @@ class Mesh:
             counts[k] = pieces
         return self.subdivide(counts)
 
-    def subdivide(self, pieces) -> Mesh:
+    def subdivide(self, pieces: Sequence[int]) -> Mesh:
         """Split interval k into ``pieces[k]`` equal parts (1 keeps it)."""
         b = list(self.boundaries)
         new = set(b)
@@ -91,7 +94,7 @@ class Transcription(ABC):
         """Normalised times of the state/control points, first 0 and last 1."""
 
     @abstractmethod
-    def defects(self, X, U, F, mesh: Mesh, duration) -> list:
+    def defects(self, X: Numeric, U: Numeric, F: Numeric, mesh: Mesh, duration: Numeric) -> list[Numeric]:
         """Collocation equations (list of CasADi column expressions that must be zero)."""
 
     @abstractmethod
@@ -118,6 +121,7 @@ class Transcription(ABC):
         """Mesh interval index of each point."""
 
     def free_point_ties(self, mesh: Mesh) -> list[tuple[int, int]]:
+        """Pairs (i, j) of control points the defects never see, to be tied (u_i = u_j)."""
         return []
 
     @abstractmethod

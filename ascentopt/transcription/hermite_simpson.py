@@ -14,6 +14,7 @@ from __future__ import annotations
 import casadi as ca
 import numpy as np
 
+from ..symbolic import Numeric
 from .base import Mesh, Transcription
 
 
@@ -27,7 +28,7 @@ class HermiteSimpson(Transcription):
         out[1::2] = 0.5 * (b[:-1] + b[1:])
         return out
 
-    def defects(self, X, U, F, mesh: Mesh, duration) -> list:
+    def defects(self, X: Numeric, U: Numeric, F: Numeric, mesh: Mesh, duration: Numeric) -> list[Numeric]:
         # vectorised over intervals (one expression per rule): cheap to build for SX and MX alike
         n = X.shape[1]
         h = ca.DM(mesh.widths).T * duration                      # 1 x K
@@ -72,7 +73,8 @@ class HermiteSimpson(Transcription):
         return (X[:, 2 * k] * h00 + F[:, 2 * k] * (h10 * width)
                 + X[:, 2 * k + 2] * h01 + F[:, 2 * k + 2] * (h11 * width))
 
-    def costate_estimates(self, multipliers, mesh: Mesh, n_states: int):
+    def costate_estimates(self, multipliers: np.ndarray, mesh: Mesh,
+                          n_states: int) -> tuple[np.ndarray, np.ndarray]:
         # defects are [Hermite (n_x K), Simpson (n_x K)]; the Simpson multipliers approximate
         # the adjoint at the interval midpoints (their differences obey the discrete adjoint ODE)
         K = mesh.intervals
@@ -80,7 +82,8 @@ class HermiteSimpson(Transcription):
         b = np.asarray(mesh.boundaries)
         return 0.5 * (b[:-1] + b[1:]), simpson.reshape((n_states, K), order="F")
 
-    def transfer_defect_multipliers(self, old_mesh: Mesh, new_mesh: Mesh, multipliers, n_states: int):
+    def transfer_defect_multipliers(self, old_mesh: Mesh, new_mesh: Mesh, multipliers: np.ndarray,
+                                    n_states: int) -> np.ndarray:
         # Simpson multipliers approximate the adjoint itself (see costate_estimates): interpolated
         # at the new midpoints; Hermite multipliers scale with the interval width: moved as
         # multiplier / width

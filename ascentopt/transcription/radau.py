@@ -19,11 +19,12 @@ import functools
 import casadi as ca
 import numpy as np
 
+from ..symbolic import Numeric
 from .base import Mesh, Transcription
 
 
 @functools.lru_cache(maxsize=16)
-def _radau_tables(degree: int):
+def _radau_tables(degree: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(nodes c_0..c_d, differentiation matrix D[i, j] = l_j'(c_i), quadrature weights of c_1..c_d)."""
     c = np.concatenate([[0.0], ca.collocation_points(degree, "radau")])
     n = degree + 1
@@ -46,7 +47,7 @@ def _radau_tables(degree: int):
 class LegendreGaussRadau(Transcription):
     name = "radau"
 
-    def __init__(self, degree: int = 3):
+    def __init__(self, degree: int = 3) -> None:
         if not 1 <= degree <= 9:       # casadi.collocation_points supports Radau orders 1..9
             raise ValueError(f"Radau degree must be between 1 and 9, got {degree}")
         self.degree = degree
@@ -61,7 +62,7 @@ class LegendreGaussRadau(Transcription):
         pts = [b[k] + (b[k + 1] - b[k]) * c[1:] for k in range(mesh.intervals)]
         return np.concatenate([[0.0], *pts])
 
-    def defects(self, X, U, F, mesh: Mesh, duration) -> list:
+    def defects(self, X: Numeric, U: Numeric, F: Numeric, mesh: Mesh, duration: Numeric) -> list[Numeric]:
         # vectorised: for collocation row i, sum_j D[i, j] X[:, k d + j] over all intervals k at once
         _, D, _ = _radau_tables(self.degree)
         d, K = self.degree, mesh.intervals
@@ -106,7 +107,8 @@ class LegendreGaussRadau(Transcription):
             out += values[:, k * d + j] * basis
         return out
 
-    def costate_estimates(self, multipliers, mesh: Mesh, n_states: int):
+    def costate_estimates(self, multipliers: np.ndarray, mesh: Mesh,
+                          n_states: int) -> tuple[np.ndarray, np.ndarray]:
         # defects are d blocks (one per collocation row i), each n_x x K column-major;
         # lambda at point (k, i) = multiplier / w_i (Garg et al. 2010, with weights on [0, 1])
         c, _, weights = _radau_tables(self.degree)
@@ -120,7 +122,8 @@ class LegendreGaussRadau(Transcription):
         values = lam.transpose(1, 2, 0).reshape(n_states, K * d)                   # by interval, then i
         return tau.T.ravel()[order], values[:, order]
 
-    def transfer_defect_multipliers(self, old_mesh: Mesh, new_mesh: Mesh, multipliers, n_states: int):
+    def transfer_defect_multipliers(self, old_mesh: Mesh, new_mesh: Mesh, multipliers: np.ndarray,
+                                    n_states: int) -> np.ndarray:
         # multiplier of row i = lambda(t) w_i with w on [0, 1] of the interval, whatever its width
         # (costate_estimates): moved as lambda, interpolated over the collocation points
         c, _, weights = _radau_tables(self.degree)

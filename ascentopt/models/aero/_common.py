@@ -4,13 +4,14 @@ every aerodynamic model shares."""
 from __future__ import annotations
 
 import math
-from typing import Protocol
+from collections.abc import Callable
+from typing import Any, Protocol
 
 import casadi
 import numpy as np
 
 from ...errors import ModelError
-from ...symbolic import is_symbolic
+from ...symbolic import Numeric, is_symbolic
 
 GENERIC_TABLE_NAME = "generic_slender_launcher"
 #: Geometry the shipped table was computed for (see ``generic_slender_launcher.md``).
@@ -39,12 +40,13 @@ class AerodynamicModel(Protocol):
     reference_area: float
     reference_length: float
 
-    def coefficients(self, mach, total_alpha, thrusting=True):
+    def coefficients(self, mach: Numeric, total_alpha: Numeric,
+                     thrusting: Numeric = True) -> tuple[Numeric, Numeric, Numeric]:
         """Return ``(C_A, C_N, C_m)`` (body axes, see the module docstring)."""
 
 
 
-def _apply_elementwise(expression, *args):
+def _apply_elementwise(expression: Callable[..., tuple[Numeric, ...]], *args: Numeric) -> tuple[Numeric, ...]:
     """Evaluate ``expression(*args)`` (CasADi operations, returns a tuple) elementwise.
 
     Symbolic arguments go straight through. Numeric arguments are broadcast with numpy,
@@ -67,18 +69,18 @@ def _apply_elementwise(expression, *args):
                  .reshape(shape).copy() for r in results)
 
 
-def _call_function_elementwise(function: casadi.Function, *args):
+def _call_function_elementwise(function: casadi.Function, *args: Numeric) -> tuple[Numeric, ...]:
     """Call a scalar-in/scalar-out ``casadi.Function`` elementwise (numeric or symbolic)."""
     if is_symbolic(*args):
-        args = [a if isinstance(a, (casadi.SX, casadi.MX))
-                else casadi.DM(np.asarray(a, dtype=float)) for a in args]
-        sizes = [a.numel() for a in args]
+        matrices = [a if isinstance(a, (casadi.SX, casadi.MX))
+                    else casadi.DM(np.asarray(a, dtype=float)) for a in args]
+        sizes = [a.numel() for a in matrices]
         count = max(sizes)
         if count == 1:
-            return tuple(function(*args))
-        shape = next(a.shape for a in args if a.numel() == count)
+            return tuple(function(*matrices))
+        shape = next(a.shape for a in matrices if a.numel() == count)
         rows = []
-        for arg, size in zip(args, sizes):
+        for arg, size in zip(matrices, sizes):
             if size == 1:
                 rows.append(casadi.repmat(arg, 1, count))
             elif size == count:
@@ -98,14 +100,14 @@ def _call_function_elementwise(function: casadi.Function, *args):
     return tuple(np.asarray(r.full(), dtype=float).reshape(shape) for r in results)
 
 
-def _show(value) -> str:
+def _show(value: Any) -> str:
     """A parameter value for an error message (plain numbers without numpy's repr)."""
     if isinstance(value, (int, float, np.floating, np.integer)) and not isinstance(value, bool):
         return f"{float(value):g}"
     return repr(value)
 
 
-def _require_positive(name: str, value, unit: str = "") -> float:
+def _require_positive(name: str, value: Any, unit: str = "") -> float:
     try:
         number = float(value)
     except (TypeError, ValueError):
@@ -115,7 +117,7 @@ def _require_positive(name: str, value, unit: str = "") -> float:
     return number
 
 
-def _require_finite(name: str, value, unit: str = "") -> float:
+def _require_finite(name: str, value: Any, unit: str = "") -> float:
     try:
         number = float(value)
     except (TypeError, ValueError):
@@ -125,7 +127,7 @@ def _require_finite(name: str, value, unit: str = "") -> float:
     return number
 
 
-def _select_axial(axial_on, axial_off, thrusting):
+def _select_axial(axial_on: Numeric, axial_off: Numeric, thrusting: Numeric) -> Numeric:
     """Power-on / power-off axial force; a number or symbol in [0, 1] blends linearly."""
     if isinstance(thrusting, (bool, np.bool_)):
         return axial_on if thrusting else axial_off

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from importlib import resources
+from typing import Any
 
 from ...errors import ModelError
 from ._common import (
@@ -32,7 +33,7 @@ def generic_slender_launcher(reference_area: float = GENERIC_REFERENCE_AREA,
                                     GENERIC_MOMENT_REFERENCE_STATION, GENERIC_TABLE_NAME)
 
 
-def make_aero(kind: str, **params):
+def make_aero(kind: str, **params: Any) -> AeroTable | ConstantDrag | NoAero:
     """Build an aerodynamic model from a mission-file style description.
 
     * ``"table"``: ``table`` = ``"generic_slender_launcher"`` (default) or a CSV path;
@@ -44,7 +45,7 @@ def make_aero(kind: str, **params):
     """
     normalized = str(kind).strip().lower().replace("_", "-")
 
-    def take(allowed: Sequence[str]):
+    def take(allowed: Sequence[str]) -> None:
         unknown = sorted(set(params) - set(allowed))
         if unknown:
             raise ModelError(f"aero kind '{kind}': unknown parameter(s) {unknown}; "

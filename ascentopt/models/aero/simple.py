@@ -5,6 +5,7 @@ from __future__ import annotations
 import casadi
 
 from ...errors import ModelError
+from ...symbolic import Numeric
 from ._common import _apply_elementwise, _require_finite, _require_positive, _show
 
 
@@ -18,7 +19,7 @@ class ConstantDrag:
     """
 
     def __init__(self, drag_coefficient: float, reference_area: float,
-                 reference_length: float = 1.0):
+                 reference_length: float = 1.0) -> None:
         coefficient = _require_finite("drag_coefficient", drag_coefficient)
         if coefficient < 0.0:
             raise ModelError(f"drag_coefficient = {_show(drag_coefficient)}: must be >= 0")
@@ -26,10 +27,12 @@ class ConstantDrag:
         self.reference_area = _require_positive("reference_area", reference_area, " m^2")
         self.reference_length = _require_positive("reference_length", reference_length, " m")
 
-    def coefficients(self, mach, total_alpha, thrusting=True):
+    def coefficients(self, mach: Numeric, total_alpha: Numeric,
+                     thrusting: Numeric = True) -> tuple[Numeric, Numeric, Numeric]:
+        """``(C_D cos(alpha), C_D sin(alpha), 0)``, whatever the thrust."""
         drag = self.drag_coefficient
 
-        def expression(_mach, alpha):
+        def expression(_mach: Numeric, alpha: Numeric) -> tuple[Numeric, Numeric, Numeric]:
             return drag * casadi.cos(alpha), drag * casadi.sin(alpha), 0.0 * alpha
 
         return _apply_elementwise(expression, mach, total_alpha)
@@ -41,12 +44,14 @@ class ConstantDrag:
 class NoAero:
     """No aerodynamic force or moment (vacuum problems)."""
 
-    def __init__(self, reference_area: float = 1.0, reference_length: float = 1.0):
+    def __init__(self, reference_area: float = 1.0, reference_length: float = 1.0) -> None:
         self.reference_area = _require_positive("reference_area", reference_area, " m^2")
         self.reference_length = _require_positive("reference_length", reference_length, " m")
 
-    def coefficients(self, mach, total_alpha, thrusting=True):
-        def expression(_mach, alpha):
+    def coefficients(self, mach: Numeric, total_alpha: Numeric,
+                     thrusting: Numeric = True) -> tuple[Numeric, Numeric, Numeric]:
+        """Zeros, shaped as ``total_alpha``."""
+        def expression(_mach: Numeric, alpha: Numeric) -> tuple[Numeric, Numeric, Numeric]:
             zero = 0.0 * alpha
             return zero, zero, zero
 

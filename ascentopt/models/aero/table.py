@@ -9,8 +9,10 @@ from pathlib import Path
 
 import casadi
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ...errors import ModelError
+from ...symbolic import Numeric
 from ..splines import call_spline
 from ._common import (
     _MAX_ALPHA_PAD_STEP,
@@ -23,7 +25,7 @@ from ._common import (
 )
 
 
-def _soft_upper(x, identity_limit: float, width: float):
+def _soft_upper(x: Numeric, identity_limit: Numeric, width: Numeric) -> Numeric:
     """C1 saturation: x below ``identity_limit``; ``identity_limit + width`` beyond
     ``identity_limit + 2 width``; a parabola in between (value and slope continuous)."""
     excess = x - identity_limit
@@ -32,25 +34,25 @@ def _soft_upper(x, identity_limit: float, width: float):
                           casadi.if_else(excess >= 2.0 * width, identity_limit + width, blend))
 
 
-def _soft_clamp(x, low_identity: float, low_width: float, high_identity: float,
-                high_width: float):
+def _soft_clamp(x: Numeric, low_identity: Numeric, low_width: Numeric, high_identity: Numeric,
+                high_width: Numeric) -> Numeric:
     """C1 clamp of x into [low_identity - low_width, high_identity + high_width]; the
     identity on [low_identity, high_identity]."""
     upper = _soft_upper(x, high_identity, high_width)
     return -_soft_upper(-upper, -low_identity, low_width)
 
 
-def _potential_shape(alpha):
+def _potential_shape(alpha: Numeric) -> Numeric:
     """sin(2a) cos(a/2): Jorgensen's potential (slender-body) normal-force term, odd."""
     return casadi.sin(2.0 * alpha) * casadi.cos(alpha / 2.0)
 
 
-def _crossflow_shape(alpha):
+def _crossflow_shape(alpha: Numeric) -> Numeric:
     """sin(a)|sin(a)|: the crossflow (viscous) normal-force term, made odd in alpha."""
     return casadi.sin(alpha) * casadi.fabs(casadi.sin(alpha))
 
 
-def _axial_shape(alpha):
+def _axial_shape(alpha: Numeric) -> Numeric:
     """cos(a)|cos(a)|: axial force follows the axial dynamic pressure, even in alpha,
     changes sign beyond 90 deg (the base leads)."""
     return casadi.cos(alpha) * casadi.fabs(casadi.cos(alpha))
@@ -91,9 +93,9 @@ class AeroTable:
     Valid for alpha in [-pi, pi].
     """
 
-    def __init__(self, mach, alpha, axial_power_on, axial_power_off, normal,
-                 pitching_moment, reference_area: float, reference_length: float,
-                 moment_reference_station: float = 0.0, name: str = "aero_table"):
+    def __init__(self, mach: ArrayLike, alpha: ArrayLike, axial_power_on: ArrayLike, axial_power_off: ArrayLike,
+                 normal: ArrayLike, pitching_moment: ArrayLike, reference_area: float, reference_length: float,
+                 moment_reference_station: float = 0.0, name: str = "aero_table") -> None:
         self.name = str(name)
         self.mach = self._grid("mach", mach, minimum=0.0, unit="")
         self.alpha = self._grid("alpha", alpha, minimum=0.0, unit=" rad")
@@ -124,7 +126,7 @@ class AeroTable:
         self._build()
 
     # ------------------------------------------------------------------ construction --
-    def _grid(self, label: str, values, minimum: float, unit: str) -> np.ndarray:
+    def _grid(self, label: str, values: ArrayLike, minimum: float, unit: str) -> np.ndarray:
         grid = np.asarray(values, dtype=float)
         if grid.ndim != 1 or grid.size < 2:
             raise ModelError(f"{self.name}: {label} grid must be 1-D with at least 2 values, "
@@ -142,7 +144,7 @@ class AeroTable:
                              f"{label}[{i + 1}] = {grid[i + 1]:g} <= {label}[{i}] = {grid[i]:g}")
         return grid
 
-    def _values(self, label: str, values, shape) -> np.ndarray:
+    def _values(self, label: str, values: ArrayLike, shape: tuple[int, int]) -> np.ndarray:
         array = np.asarray(values, dtype=float)
         if array.shape != shape:
             raise ModelError(f"{self.name}: {label} must have shape (len(mach), len(alpha)) = "
@@ -254,7 +256,7 @@ class AeroTable:
 
     # ------------------------------------------------------------------------ public --
     @classmethod
-    def from_csv(cls, path, reference_area: float, reference_length: float,
+    def from_csv(cls, path: str | Path, reference_area: float, reference_length: float,
                  moment_reference: float = 0.0, name: str | None = None) -> AeroTable:
         """Read a table with columns ``mach, alpha_deg, axial_power_on, axial_power_off,
         normal, pitching_moment`` (alpha in degrees), one row per grid point, Mach
@@ -340,15 +342,16 @@ class AeroTable:
             raise ModelError(f"{source}: last Mach block {mach_grid[-1]:g} has "
                              f"{len(blocks[-1])} rows, expected {len(alpha_grid)}")
 
-        def column(key):
+        def table_of(key: str) -> np.ndarray:
             return np.array([[record[key] for record in block] for block in blocks])
 
-        return cls(np.array(mach_grid), np.radians(alpha_grid), column("axial_power_on"),
-                   column("axial_power_off"), column("normal"), column("pitching_moment"),
+        return cls(np.array(mach_grid), np.radians(alpha_grid), table_of("axial_power_on"),
+                   table_of("axial_power_off"), table_of("normal"), table_of("pitching_moment"),
                    reference_area=reference_area, reference_length=reference_length,
                    moment_reference_station=moment_reference, name=name)
 
-    def coefficients(self, mach, total_alpha, thrusting=True):
+    def coefficients(self, mach: Numeric, total_alpha: Numeric,
+                     thrusting: Numeric = True) -> tuple[Numeric, Numeric, Numeric]:
         """Return ``(C_A, C_N, C_m)`` at Mach ``mach`` and angle of attack ``total_alpha``
         (rad, [-pi, pi]); C_A is the power-on value when ``thrusting`` is True, the
         power-off value when False (a number or symbol in [0, 1] blends the two).
@@ -369,7 +372,7 @@ class AeroTable:
         """``casadi.Function`` (mach, alpha) -> (C_A on, C_A off, C_N, C_m), scalar."""
         return self._function
 
-    def centre_of_mass_offset(self, centre_of_mass_station):
+    def centre_of_mass_offset(self, centre_of_mass_station: Numeric) -> Numeric:
         """X_CG of eq. 2.26: c.g. station minus moment reference station, in reference
         lengths (positive when the c.g. is aft of the reference). CasADi-compatible."""
         return (centre_of_mass_station - self.moment_reference_station) / self.reference_length
