@@ -15,15 +15,11 @@ Frames (all right-handed):
   toward +U, ``Z_Psi = X_V x Y_Gamma`` (lies in the E-N plane, to the right of the velocity).
 
 Every matrix here is a *frame transformation* (passive) matrix: its rows are the new frame's unit
-axes expressed in the old frame, so ``v_new = M @ v_old`` and ``v_old = M.T @ v_new``.
-
-Angles: flight-path angle gamma from the local horizontal (positive up); heading psi from **east
-toward north** (thesis Fig. 2.3 and eq. 2.2, ``lambda_dot = V cos(gamma) cos(psi) / (R cos(tau))``);
-mission files use azimuth from north toward east: ``azimuth = pi/2 - psi``.
-
-Everything is written with CasADi operations: floats / numpy / DM give numbers (scalars as float,
-vectors and matrices as DM), SX / MX give expressions for the NLP graph. The quaternion functions
-live in :mod:`ascentopt.quaternions` and are re-exported here.
+axes expressed in the old frame, so ``v_new = M @ v_old`` and ``v_old = M.T @ v_new``. Flight-path
+angle gamma from the local horizontal (positive up); heading psi from **east toward north** (thesis
+Fig. 2.3, eq. 2.2); mission files use azimuth from north toward east: ``azimuth = pi/2 - psi``.
+CasADi operations throughout: numbers give numbers (scalars as float, vectors and matrices as DM),
+SX / MX give expressions. The quaternion functions of :mod:`ascentopt.quaternions` are re-exported.
 """
 
 from __future__ import annotations
@@ -198,11 +194,9 @@ def body_axis_from_pitch_yaw(pitch: Numeric, yaw: Numeric) -> Numeric:
       +Y_L (for a launch frame of azimuth A, +Y_L is the horizontal direction of azimuth A + 90 deg).
 
     Result: ``(cos(yaw) sin(pitch), sin(yaw), cos(yaw) cos(pitch))`` -- the standard launch-inertial
-    convention, regular at the vertical lift-off (singular only at yaw = +-90 deg). The paper's own
-    frame (x north, y up, z east, so that psi_0 of eq. 15 is the azimuth) is this frame built with
-    the launch azimuth as Z_L: the paper's constant psi(t) = psi_0 becomes the frame's azimuth and yaw
-    a small out-of-plane correction (a literal "angle to xoy" equal to psi_0 ~ 60 deg would contradict
-    the vertical phase phi = 90 deg).
+    convention, regular at the vertical lift-off (singular only at yaw = +-90 deg). The paper's
+    constant psi(t) = psi_0 is the frame's azimuth here, so yaw is a small out-of-plane correction
+    (why: docs/design-notes.md#pitch-and-yaw).
     """
     cy = ca.cos(yaw)
     return ca.vertcat(cy * ca.sin(pitch), ca.sin(yaw), cy * ca.cos(pitch))

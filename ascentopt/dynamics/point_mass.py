@@ -17,13 +17,10 @@ force from the body-axis coefficients C_A, C_N (thesis eqs 2.23-2.25) turned to 
     C_D = C_A cos(a) + C_N sin(a),   C_L = C_N cos(a) - C_A sin(a)
     F_aero = q S (-C_D v_hat + C_L l_hat)
 
-where v_rel = v - omega x r is the air-relative velocity, q = rho |v_rel|^2 / 2, a the total angle
-of attack between x_b and v_rel, and l_hat the unit vector perpendicular to v_rel in the plane of
-x_b and v_rel, toward x_b. A pure drag (``ConstantDrag``) gives C_L = 0 exactly, so Betts's
-D = -q S C_D v_hat is reproduced whatever the attitude.
-
-Legend: r, v, m state; T thrust; q dynamic pressure; S reference area; rho density; h altitude;
-a (alpha) total angle of attack; x_b body axis; omega Earth rotation vector.
+where v_rel = v - omega x r is the air-relative velocity (omega the Earth's rotation vector),
+q = rho |v_rel|^2 / 2, S the reference area, a the total angle of attack between x_b and v_rel, and
+l_hat the unit vector perpendicular to v_rel in the plane of x_b and v_rel, toward x_b. A pure drag
+(``ConstantDrag``) gives C_L = 0 exactly, so Betts's D = -q S C_D v_hat holds whatever the attitude.
 """
 
 from __future__ import annotations

@@ -1,9 +1,9 @@
 """Rigid-body 6-DOF equations of motion in ECI Cartesian coordinates.
 
 State (13, SI): ECI position r (m), ECI velocity v (m/s), the attitude quaternion q = (e0, e1,
-e2, e3) of the body relative to ECI (scalar first; ``matrix_from_quaternion(q)`` is C_b_i, so
-``v_body = C_b_i @ v_eci``, the convention of :mod:`ascentopt.quaternions`), and the body angular
-velocity w relative to inertial space in body axes (rad/s).
+e2, e3) of the body relative to ECI (scalar first; ``matrix_from_quaternion(q)`` is C_b_i, the
+ECI-to-body matrix, so ``v_body = C_b_i @ v_eci``, the convention of :mod:`ascentopt.quaternions`),
+and the body angular velocity w relative to inertial space in body axes (rad/s).
 
 Inputs: the external force F_b (N) and moment M_b (N m) about the centre of mass in body axes
 (aerodynamics, thrust; gravity is added here), the mass m (kg), the inertia tensor I (3x3, kg m^2,
@@ -20,9 +20,6 @@ Equations (one formula each)::
 The last line is Euler's equation with the inertia-rate term of d(I w)/dt = M_b; it reduces to
 the classical rigid body for constant inertia. It treats the vehicle as a closed body whose
 inertia changes: no jet-damping or internal-flow terms.
-
-Legend: r, v, q, w state; F_b, M_b body force and moment; m mass; I inertia tensor; C_b_i
-ECI-to-body matrix; g gravitational acceleration.
 """
 
 from __future__ import annotations

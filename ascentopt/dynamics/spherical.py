@@ -1,80 +1,40 @@
 """Point-mass motion in Earth-relative spherical variables (thesis section 2.2, eqs. 2.2-2.13).
 
-This is the thesis's second way of writing the translational motion that
-:mod:`ascentopt.dynamics.point_mass` integrates in ECI Cartesian coordinates. It is used as an
-independent cross-check of the production equations (``tests/unit/test_spherical_crosscheck.py``)
-and for analysis (the thesis's guidance estimates of chapters 3 and 5 start from eq. 2.13).
-Gravity is the point-mass field ``g = mu / R^2`` of a spherical Earth turning at ``omega``
-about its polar axis (the Cartesian model's ``Earth("spherical-rotating", j2=0)``).
+The thesis's second form of the translational motion that :mod:`ascentopt.dynamics.point_mass`
+integrates in ECI: an independent cross-check of the production equations
+(``tests/unit/test_spherical_crosscheck.py``) and the start of the thesis's guidance estimates
+(eq. 2.13). Gravity is g = mu / R^2 of a spherical Earth turning at omega about its polar axis.
+CasADi operations throughout: floats/DM give numbers, SX/MX give expressions.
 
-State (SI), all relative to the rotating Earth:
-
-    (longitude, latitude, radius, speed, flight_path_angle, heading) = (lambda, tau, R, V, gamma, psi)
-
-Equations, as corrected here (the thesis's misprints are listed below and at each formula)::
+Equations as corrected here (each misprint of the thesis is noted at its formula; the list, and
+how each was checked: docs/design-notes.md#spherical-dynamics)::
 
     lambda' = V cos(gamma) cos(psi) / (R cos(tau))                               (2.2)
     tau'    = V cos(gamma) sin(psi) / R
     R'      = V sin(gamma)
-    V'      = a_V1 + a_V2 + a_V3                                                 (2.4)
+    V'      = a_V1 + a_V2 + a_V3                                                 (2.4) = (2.13)
     gamma'  = a_gamma1 + a_gamma2 + a_gamma3 + a_gammaV
     psi'    = a_psi1 + a_psi2 + a_psi3 + a_psiV
 
-with the centrifugal (index 1, eq. 2.6), Coriolis (2, eq. 2.10), applied-force (3, eq. 2.12) and
-velocity-turning or "transport" (V, eq. 2.11) contributions; summed, they are eq. (2.13).
+    n   = cos(mu) Y_Gamma + sin(mu) Z_Psi       unit normal to the velocity: the lift direction
+    X_b = cos(alpha) X_V + sin(alpha) n         body axis
+    F   = T X_b - D X_V + L n                   applied force besides gravity, projected by (2.12)
 
-Legend
-------
-lambda   Earth-fixed longitude (rad); lambda = atan2(y, x) - omega t in ECI, not wrapped
-tau      geocentric latitude (rad)
-R        distance from the Earth's centre (m)
-V        speed relative to the rotating Earth, |v - omega x r| (m/s)
-gamma    flight-path angle of the Earth-relative velocity above the local horizontal (rad, + up)
-psi      heading of the Earth-relative velocity, from EAST toward NORTH (rad); azimuth = pi/2 - psi
-E, N, U  local east, north, up unit vectors (frames.enu_matrix)
-X_V      unit Earth-relative velocity = (cos g cos p, cos g sin p, sin g) in ENU
-Y_Gamma  unit normal to X_V in the vertical plane of X_V, toward +U = (-sin g cos p, -sin g sin p, cos g)
-Z_Psi    X_V x Y_Gamma = (sin p, -cos p, 0): horizontal, to the right of the velocity
-T        thrust magnitude (N), along the body axis X_b
-alpha    total angle of attack (rad): angle between X_b and X_V (the thesis's alpha_c)
-mu       bank-like angle of fig. 2.5 (rad): orientation, about X_V, of the plane of X_V and X_b,
-         measured from Y_Gamma toward Z_Psi
-D        drag magnitude (N), along -X_V
-L        lift magnitude (N, signed), along the normal n defined below
-m        mass (kg);  mu_gravity  gravitational parameter (m^3/s^2);  g = mu_gravity / R^2
-omega    Earth rotation rate (rad/s), about the ECI z axis
+with centrifugal (1, eq. 2.6), Coriolis (2, eq. 2.10), applied-force (3, eq. 2.12) and transport
+(V, eq. 2.11: the local frame turning over the sphere) terms. State (SI, relative to the rotating
+Earth) and legend::
 
-How thrust, lift and drag enter (so that this form and the Cartesian one describe the same force)::
+    lambda   Earth-fixed longitude (rad): atan2(y, x) - omega t in ECI, not wrapped
+    tau      geocentric latitude (rad);  R  distance from the Earth's centre (m)
+    V        speed relative to the rotating Earth, |v - omega x r| (m/s)
+    gamma    flight-path angle of that velocity above the local horizontal (rad, + up)
+    psi      its heading from EAST toward NORTH (rad); azimuth = pi/2 - psi
+    X_V      unit Earth-relative velocity = (cos g cos p, cos g sin p, sin g) in ENU (frames.enu_matrix)
+    Y_Gamma  unit normal to X_V in its vertical plane, toward +U;  Z_Psi = X_V x Y_Gamma, horizontal
+    alpha    total angle of attack, between X_b and X_V;  mu  angle about X_V from Y_Gamma to Z_Psi
+    T, D, L  thrust along X_b, drag along -X_V, lift (signed) along n (N);  m mass (kg)
 
-    n   = cos(mu) Y_Gamma + sin(mu) Z_Psi           (unit, normal to the velocity)
-    X_b = cos(alpha) X_V + sin(alpha) n             (body axis)
-    F   = T X_b - D X_V + L n                       (applied force, besides gravity)
-
-so n is the direction of the part of X_b normal to the velocity (for 0 < alpha < pi): exactly the
-lift direction ``l_hat`` of :mod:`ascentopt.dynamics.point_mass`, whose ``C_L`` then gives
-``L = q S C_L`` and ``D = q S C_D``. Along (X_V, Y_Gamma, Z_Psi) the force is
-``(T cos(alpha) - D, (T sin(alpha) + L) cos(mu), (T sin(alpha) + L) sin(mu))``, which is what
-eq. 2.12 projects.
-
-Corrections to the thesis as printed (each verified by the Cartesian cross-check, see the test):
-
-- eq. 2.2: tau' is printed ``V cos(gamma) sin(psi) / (R cos(tau))``; the 1/cos(tau) belongs to
-  lambda' only (a northward displacement R d(tau) needs no cos(tau)).
-- eq. 2.3: the first row's U entry is printed ``-sin(gamma)``; it is ``+sin(gamma)``
-  (V' = X_V . a, and only +sin(gamma) turns the gravity -g U into the -g sin(gamma) of eq. 2.12).
-- eq. 2.5: a_U1 is printed ``-R omega^2 cos^2(tau)``; the centrifugal acceleration points away
-  from the axis, ``+R omega^2 cos(tau) (cos(tau) U - sin(tau) N)``, so a_U1 = +R omega^2 cos^2(tau).
-  The two sign errors of 2.3 and 2.5 cancel in a_V1, so eq. 2.6 as printed is right.
-- eqs. 2.8-2.9: printed as ``2 omega x V = det[...]`` with components omega V (...), which is
-  omega x V; the Coriolis acceleration in the rotating frame is -2 omega x V (factor -2 missing).
-  Eq. 2.10 as printed is what eq. 2.3 gives for -2 omega x V, so 2.10 is right.
-- eq. 2.4: printed ``V = ...`` for ``V' = ...`` (missing dot).
-- eq. 2.11 is not legible in the available text; it is implemented from its description
-  (gamma turns at V cos(gamma) / R over the curved Earth, consistent with the gamma' of
-  eq. 2.13 restated in chapter 3; psi turns at -V cos(gamma) cos(psi) tan(tau) / R, the turning
-  of a great circle, "radius R cot(tau)") and confirmed by the cross-check.
-
-All functions use CasADi operations: floats/DM give numbers, SX/MX give expressions.
+n is the lift direction ``l_hat`` of :mod:`ascentopt.dynamics.point_mass`, so L = q S C_L, D = q S C_D.
 """
 
 from __future__ import annotations
@@ -229,7 +189,10 @@ def transport_terms(radius: Numeric, latitude: Numeric, speed: Numeric, flight_p
 def force_terms(speed: Numeric, flight_path_angle: Numeric, thrust: Numeric, alpha: Numeric, bank_mu: Numeric,
                 drag: Numeric, lift: Numeric, mass: Numeric, gravity: Numeric) -> tuple[Numeric, Numeric, Numeric]:
     """(a_V3, a_gamma3, a_psi3) of eq. (2.12): thrust T along X_b, drag D along -X_V, lift L along
-    n = cos(mu) Y_Gamma + sin(mu) Z_Psi, and gravity g along -U (see the module docstring)."""
+    n = cos(mu) Y_Gamma + sin(mu) Z_Psi, and gravity g along -U (see the module docstring).
+
+    Along (X_V, Y_Gamma, Z_Psi) the applied force is ``(T cos(alpha) - D, (T sin(alpha) + L) cos(mu),
+    (T sin(alpha) + L) sin(mu))``: what eq. 2.12 projects."""
     V, gamma, T, D, L, m, g = speed, flight_path_angle, thrust, drag, lift, mass, gravity
     normal_force = T * ca.sin(alpha) + L                     # along n, normal to the velocity
     a_V3 = (T * ca.cos(alpha) - D - m * g * ca.sin(gamma)) / m                   # (2.12)

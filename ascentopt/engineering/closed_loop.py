@@ -4,29 +4,24 @@
 
 1. a pre-flight with the gravity turn only (the trajectory up to any turn time t1 is the same);
 2. t1 by the prediction (3.2) along it (:func:`~.closed_loop_timing.predict_turn_time`): the first
-   time in stage 2 at which turning now is predicted to bring the vehicle to the target altitude
-   at t2. The thesis assumes t2 = 300 s, what its vehicle flies; ``predicted_ignition_time``
-   "apogee" (default) takes t2 where the predicted gamma reaches 0 -- the state the thesis aims at
-   ("at t2 gamma small and the altitude near the target") -- so that the same rule serves every
-   vehicle and target (with a fixed t2 = 300 s the 400 km vehicle turns 8-12 s too early for
-   370-400 km and misses them by 24-54 km). With a fixed t2 the turn also comes no later than
-   gamma(t2) = 5 deg (section 3.2);
+   time in stage 2 at which turning now is predicted to bring the vehicle to the target altitude at
+   t2. ``predicted_ignition_time`` "apogee" (default) takes t2 where the predicted gamma reaches 0,
+   the state the thesis aims at, so one rule serves every vehicle and target; a number is a fixed
+   t2 (the thesis's 300 s), and the turn then comes no later than gamma(t2) = 5 deg (section 3.2);
 3. the gamma rates of (3.2): ``gamma_rates="calibrated"`` (default) measures them on this vehicle's
-   own flights, as the thesis obtained its -0.0130 / -0.0019 rad/s "directly from simulation"
-   (section 3.2): predict t1, fly, measure the mean rates t1 -> end of stage 2 -> ignition, predict
-   again, until t1 moves by < 0.1 s. ``"thesis"`` uses the thesis's figures unchanged (they are its
-   vehicle's: on ascentopt's vehicle they put t1 ~9 s late, and the 300 km flight then misses
-   orbit); a pair (burn, coast) in rad/s uses those. ``speed_model`` "integrated" (default)
-   integrates V in (3.2) from (2.13); "constant" keeps V = V(t1) as printed, which under-predicts
-   the climb by ~60 km (the speed nearly doubles in the rest of stage 2);
+   own flights, as the thesis obtained its rates "directly from simulation": predict t1, fly,
+   measure the mean rates t1 -> end of stage 2 -> ignition, predict again, until t1 moves by
+   < 0.1 s. ``"thesis"`` uses its -0.0130 / -0.0019 rad/s (its vehicle's); a pair (burn, coast) in
+   rad/s those. ``speed_model`` "integrated" (default) integrates V in (3.2) from (2.13);
+   "constant" keeps V = V(t1) as printed;
 4. the flight itself, with ``turn_time_error_s`` added to t1 and, for ``ignition_time_error_s``,
    ignition at the nominal (3.3) time plus the error (a nominal flight first finds that time).
 
 ``reached_orbit`` is True when (a) the cut-off (4.7) V = sqrt(GM/R) came before the last stage's
 propellant ran out, (b) the insertion altitude is within ``altitude_tolerance`` (default 5 km) of
 the target and (c) the orbit is near circular, eccentricity <= ``eccentricity_tolerance`` (default
-0.005; cut off at the circular speed e = |sin(gamma)|, so |gamma| <= 0.29 deg, apsides within
-about +-35 km). The thesis's own successes are within 1 km and 0.1 deg.
+0.005: cut off at the circular speed e = |sin(gamma)|, so |gamma| <= 0.29 deg).
+Why these defaults: docs/design-notes.md#closed-loop-flight.
 """
 
 from __future__ import annotations
@@ -257,9 +252,8 @@ def _calibrate(problem: MissionProblem, fly: Callable[[ThesisClosedLoopLaw], Fli
     """The thesis's procedure for the (3.2) rates (section 3.2: "directly from simulation"): t1 from
     the current rates, fly, measure the rates, predict t1 again; the fixed point t1 = F(t1) is found
     by secant steps on F(t1) - t1 (plain iteration oscillates: F' ~ -0.7), relaxed steps where the
-    secant slope is implausible (F is noisy at the ~0.05 s level: the measured coast rate depends on
-    which ignition rule fires). Returns (rates,
-    prediction, (t1, flight) of the last flight or None, history)."""
+    secant slope is implausible (F is noisy: the measured coast rate depends on which ignition rule
+    fires). Returns (rates, prediction, (t1, flight) of the last flight or None, history)."""
     rates = (THESIS_GAMMA_RATE_BURN, THESIS_GAMMA_RATE_COAST)
     prediction = predict(rates)
     history: list[dict[str, Any]] = []

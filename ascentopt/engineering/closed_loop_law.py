@@ -2,70 +2,36 @@
 :func:`ascentopt.simulate.forward.simulate`. The turn-time prediction (3.2) is in
 :mod:`ascentopt.engineering.closed_loop_timing`.
 
-Angles. The thesis's Euler pitch theta is measured in the launch frame (X_L up, Z_L downrange):
-theta = 0 is vertical and the pitch-over toward downrange is theta < 0 (theta = -90 deg is
-horizontal at the launch point; :func:`ascentopt.frames.body_from_launch_matrix`). The simulator's
-pitch is the NLP's (:func:`ascentopt.frames.body_axis_from_pitch_yaw`), from the downrange axis
-toward up. In the launch plane the body axis is ``cos(pitch) Z_L + sin(pitch) X_L`` =
-``-sin(theta) Z_L + cos(theta) X_L``, so ``pitch = pi/2 + theta``. Sketch (launch plane, vehicle
-at range angle phi from the pad)::
+Angles. The thesis's Euler pitch theta (:func:`ascentopt.frames.body_from_launch_matrix`) is 0
+vertical and negative toward downrange in the launch frame (X_L up, Z_L downrange); the simulator's
+pitch, the NLP's (:func:`ascentopt.frames.body_axis_from_pitch_yaw`), runs from Z_L toward X_L. The
+body axis is ``cos(pitch) Z_L + sin(pitch) X_L = -sin(theta) Z_L + cos(theta) X_L``, so
+``pitch = pi/2 + theta``. Sketch (launch plane, vehicle at range angle phi from the pad)::
 
         X_L (up at the pad)            local up at the vehicle: cos(phi) X_L + sin(phi) Z_L
          |   theta = 0, pitch = 90     local horizontal:       -sin(phi) X_L + cos(phi) Z_L
          |                              = body axis of pitch = -phi, i.e. theta = -pi/2 - phi (4.2)
          +------- Z_L  theta = -90 deg, pitch = 0
 
-Which speed and flight-path angle. The thesis writes (2.2)-(2.12) in the rotating Earth frame,
-but its V starts at 430 m/s on the pad (section 5.3.2: the Earth-rotation speed at the site) and
-its cut-off speed (4.7) sqrt(GM/R) is the inertial circular speed (fig 5.1: 7732 m/s at 300 km).
-So V and gamma are **inertial** here, in (3.2), (3.3), (4.5) and (4.7); h_dot = V sin(gamma) is
-the radial speed, the same in either frame. The gravity turn (4.1) is the exception: it is the
-turn rate of a velocity vector that the thrust pushes along, theta_dot = g sin(theta) / V, and its
-purpose is zero angle of attack (thesis sections 1 and 4.1.1: the velocity "coincides with the
-vehicle"). With the body following the command instantly (3-DOF) the law realises it by pointing the
-body along the **air-relative** velocity; (4.1) is then the kinematics of that turn, with V the
-Earth-relative speed, plus the V cos(gamma)/R and rotation terms of (2.13) that (4.1) drops.
-(Integrating (4.1) with the inertial V, 430 m/s on the pad, would barely turn the vehicle:
-theta grows by exp(integral g/V dt) ~ 2 by t = 120 s.)
-
-The law, phase by phase (missions laid out as the thesis's: ..., the burn of the pitch-over, a
-free coast ended by (3.3), a free last burn ended by (4.7)):
+V and gamma are **inertial** in (3.2), (3.3), (4.5) and (4.7); the gravity turn (4.1) points the
+body along the **air-relative** velocity (zero angle of attack, its purpose). The law, phase by
+phase (the mission ends with the burn of the pitch-over, a free coast and a free last burn):
 
 1. vertical rise until ``kick_start_s`` (default: the mission's ``vertical_rise_time_s``);
-2. kick: the pitch ramps down by ``kick_angle_deg`` over ``kick_duration_s`` and is held there
-   until the air-relative velocity has tilted as far (continuous command);
-3. gravity turn (4.1): body along the air-relative velocity (alpha = 0), through stage 1, the
-   first coast and stage 2 until the turn time t1 (+ ``turn_time_error_s``);
-4. large pitch-over (4.2): theta_c = -pi/2 - (R_a/R_c) 2 pi, i.e. the body along the local
-   horizontal of the launch plane, from t1 on (also through the coast);
-5. stage-3 ignition by (3.3): h + 30 V sin(gamma) reaches the target altitude; or, if that
-   prediction stops rising below the target (the thesis's "ignite early", section 3.2), at its
-   peak; or at a given ``ignition_time`` (+ ``ignition_time_error_s``);
+2. kick: the pitch ramps down by ``kick_angle_deg`` over ``kick_duration_s``, held there until the
+   air-relative velocity has tilted as far;
+3. gravity turn (4.1): body along the air-relative velocity through stage 1, the first coast and
+   stage 2, until t1 (+ ``turn_time_error_s``);
+4. pitch-over (4.2): theta_c = -pi/2 - (R_a/R_c) 2 pi, the launch plane's local horizontal, from t1
+   on (through the coast too);
+5. ignition (3.3): h + 30 V sin(gamma) reaches the target altitude, or peaks below it ("ignite
+   early", section 3.2), or a given ``ignition_time`` (+ ``ignition_time_error_s``);
 6. last burn (4.6): theta_c = (4.2) + theta_f, theta_f = K (h_dot_desired - h_dot) / V (4.5),
-   h_dot_desired from Table 4.1 (linear interpolation, saturated beyond +-20 km), |theta_f|
-   limited to ``feedback_limit_deg``; ``altitude_feedback=False`` flies (4.2) alone;
+   h_dot_desired from Table 4.1 (interpolated, held beyond +-20 km), |theta_f| limited to
+   ``feedback_limit_deg``; ``altitude_feedback=False`` flies (4.2) alone;
 7. cut-off (separation) when V = sqrt(GM/R) (4.7).
 
-Choices the thesis leaves open (parameters, with the reasons for the defaults):
-
-- ``kick_angle_deg = 15``: any kick starts (4.1) (theta = 0 is its equilibrium), but the turn it
-  starts sets the whole ascent. 15 deg is the smallest whole degree with which the 300 km mission
-  reaches orbit (14 deg: 6 m/s short; the threshold is ~14.2 deg), and it reproduces the thesis's
-  Table 3.1 (gravity turn only, no pitch-over; Table 3.2 masses, stages 2+3 = 27.3 % of the
-  lift-off mass): interpolated there apogee 878 km, h(60 s) 33.9 km, payload energy after stage 2
-  -1539.3 MJ (30 kg); this law gives 887 km, 34.0 km, -1532.6 MJ.
-- ``gain`` K = 15 (dimensionless: by (4.4) (h_dot_d - h_dot)/V is a flight-path-angle error, so
-  theta_f = K (gamma_d - gamma)). The thesis gives no value. Holding altitude needs
-  theta_f ~ (g - V^2/R)/(T/m) ~ 0.35 rad at stage-3 ignition, so K ~ 1 would sag by ~20 deg of
-  gamma; K = 5 leaves ~1 km and 0.2 deg at insertion, K = 20 narrows the turn times that reach the
-  300 km orbit to 2.5 s (steering losses of a stiff loop); K = 15 gives < 20 m and < 0.1 deg over
-  a 4.5 s window of t1.
-- ``feedback_limit_deg = 60``: |theta_f| bound; the thesis has none, but a large error times K
-  would otherwise command the nose backwards.
-- R_a, the range: ``range_reference="inertial"`` (default) measures the arc in the launch-point
-  inertial frame in which the pitch is defined, so (4.2) is exactly the local horizontal;
-  "earth-fixed" measures the ground arc from the (rotating) launch site, as the thesis words it
-  (the arc is then ~1.5 deg shorter at insertion, the body that much nose-up of horizontal).
+Why these frames and the defaults of what the thesis leaves open: docs/design-notes.md#closed-loop-law.
 """
 
 from __future__ import annotations
@@ -166,7 +132,17 @@ class ThesisClosedLoopLaw:
     flies the gravity turn throughout (no pitch-over). ``ignition_time`` fixes the stage-3
     ignition (before ``ignition_time_error_s``); ``None`` ignites by (3.3). A negative ignition
     error needs the nominal ignition time (:func:`ascentopt.engineering.closed_loop.fly_closed_loop`
-    flies the nominal case first).
+    flies the nominal case first). What the thesis leaves open:
+
+    - ``kick_angle_deg`` (15): the kick that starts (4.1); the turn it starts sets the whole ascent;
+    - ``gain`` K (15), dimensionless: by (4.4) (h_dot_d - h_dot) / V is a flight-path-angle error,
+      so theta_f = K (gamma_d - gamma); ``feedback_limit_deg`` (60) bounds |theta_f|, which a large
+      error times K would otherwise turn nose-backwards;
+    - ``range_reference``: "inertial" measures R_a in the launch-point inertial frame the pitch is
+      defined in, so (4.2) is exactly the local horizontal; "earth-fixed" measures the ground arc
+      from the rotating launch site, as the thesis words it.
+
+    Why these values: docs/design-notes.md#closed-loop-law.
     """
 
     def __init__(self, problem: MissionProblem, turn_time: float | None, *, target_altitude: float | None = None,

@@ -72,8 +72,8 @@ def predicted_altitudes(problem: MissionProblem, turn_times: ArrayLike, states: 
 
     ``ignition_time``: a time (the thesis assumes t2 = 300 s), or "apogee": the t2 at which the
     predicted gamma reaches 0, the state the thesis aims at ("at t2 gamma small and the altitude
-    near the target", section 3.2); for the thesis's vehicle the two agree (it ignites at ~300 s:
-    cut-off at 399.8 s after a ~100 s burn).
+    near the target", section 3.2); for the thesis's vehicle the two agree
+    (docs/design-notes.md#turn-time-prediction).
 
     ``speed_model`` "constant" keeps V = V(t1) (the thesis writes V without an argument);
     "integrated" adds dV/dt = (T/m) cos(gamma) - g sin(gamma) of (2.13) (thrust along the

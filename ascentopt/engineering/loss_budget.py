@@ -13,24 +13,15 @@ between the body axis x_b and u):
 - steering      T (1 - cos alpha_u) / m       (thrust-vector loss; T the delivered thrust)
 - back_pressure A_e p / m                     (nozzle exit area times ambient pressure)
 - gravity       -g . u_hat                    (= g sin(gamma_u) for a central field)
-- drag          ``inertial``: -F_aero . u_hat / m, the aerodynamic force against the inertial
-                velocity (drag D along the air-relative velocity, which the Earth's rotation
-                tilts away from the inertial one, plus the lift's share);
-                ``earth-relative``: D / m, D = -F_aero . v_air_hat (lift is normal to v_air)
-- rotation      ``inertial``: none in the rates; the Earth's rotation gives the initial speed
-                on the pad (omega x r0, 430 m/s at the thesis's 22.4 deg), so ``initial`` is it;
-                ``earth-relative``: -(omega x (omega x r)) . u_hat, the centrifugal term a_V1 of
-                thesis (2.6) (the Coriolis force does no work, a_V2 = 0 of (2.10)); initial 0.
+- drag          ``inertial``: -F_aero . u_hat / m;  ``earth-relative``: D / m, D = -F_aero . v_air_hat
+- rotation      ``inertial``: none, the pad speed omega x r0 is ``initial``;
+                ``earth-relative``: -(omega x (omega x r)) . u_hat, a_V1 of thesis (2.6); initial 0
 
-``earth-relative`` is the thesis's bookkeeping ((2.13), (5.1)-(5.2): alpha is the aerodynamic
-angle of attack, D the drag); ``inertial`` is the one the closed-loop law's V (inertial) lives in.
-Each term is a trapezoidal integral over the recorded samples, phase by phase (a mass drop at a
-jettison does not change the speed); ``closure_error`` is what the budget misses of the achieved
-change (quadrature error only; a few m/s at the 1 s samples of a forward simulation, most of it at
-attitude jumps between samples).
-
-The integrands come from :meth:`PointMassDynamics.flight_conditions` evaluated at the recorded
-states and controls, so aerodynamics, atmosphere and thrust are the simulator's own.
+``earth-relative`` is the thesis's bookkeeping ((2.13), (5.1)-(5.2)); ``inertial`` the frame of the
+closed-loop law's V. Each term is a trapezoidal integral, phase by phase, of
+:meth:`PointMassDynamics.flight_conditions` at the recorded states and controls (the simulator's
+own aerodynamics, atmosphere and thrust); ``closure_error`` is what the budget misses of the
+achieved change, quadrature error only. More on each term: docs/design-notes.md#loss-budget.
 """
 
 from __future__ import annotations

@@ -10,9 +10,9 @@ polynomial of the spline about an anchor y0,
 with the anchor (y0, s0, J0, H0) as new SX symbols. Differentiated with the anchor held fixed and
 then evaluated at y0 = y, s0 = s(y), J0 = s'(y), H0 = s''(y), the polynomial has exactly the
 spline's value, first and second derivatives, so derivatives of any expression built on it are
-the exact ones. Why: CasADi differentiates a call node direction by direction; the Hessian of one
-collocation point (12 inputs) otherwise holds 60 spline calls, with the anchors 13
-(:mod:`ascentopt.optimal.derivatives`).
+the exact ones. Why: CasADi differentiates a call node direction by direction, so without the
+anchors the Hessian of one collocation point holds several times as many spline calls
+(:mod:`ascentopt.optimal.derivatives`; the counts: docs/design-notes.md#spline-proxies).
 """
 
 from __future__ import annotations

@@ -1,13 +1,12 @@
 """Compiled per-point derivative functions, cached on disk.
 
-The per-point Jacobian and Hessian of :mod:`ascentopt.optimal.derivatives` are evaluated at
-every collocation point at every Ipopt iteration. CasADi's SX virtual machine runs them; as C
-(CasADi's code generator) compiled with the system C compiler they run about five times faster
-(``benchmarks/solve_times.py`` prints both). Compiling takes about 2 s, so each library is kept in
-a cache directory under the hash of what determines it (the point function it is derived from, the
-code that derives it, CasADi's version): the first solve with a vehicle's models compiles, every
-later one (any mission over the same Earth, atmosphere and aero table, any launch azimuth and stage)
-loads the library in milliseconds, without building the derivative graphs at all.
+The per-point Jacobian and Hessian of :mod:`ascentopt.optimal.derivatives` are evaluated at every
+collocation point at every Ipopt iteration. As C (CasADi's code generator, compiled with the system
+C compiler) they run several times faster than in CasADi's SX virtual machine. Compiling takes
+seconds, so each library is kept in a cache directory under the hash of what determines it (the
+point function it is derived from, the code that derives it, CasADi's version): the first solve
+with a vehicle's models compiles, every later one (any mission over the same Earth, atmosphere and
+aero table, any launch azimuth and stage) loads the library without building the derivative graphs.
 
 Settings (environment):
 
@@ -17,6 +16,7 @@ Settings (environment):
 - ``CC`` the compiler (default ``cc``, else ``gcc``, else ``clang``).
 
 Without a working compiler (or writable cache) the functions run uncompiled, with one warning.
+Timings and the compiler flags: docs/design-notes.md#compiled-derivatives.
 """
 
 from __future__ import annotations
@@ -32,8 +32,7 @@ from pathlib import Path
 
 import casadi as ca
 
-#: compiler flags: -O1 compiles the 1 MB sources (mostly B-spline coefficients) in ~2 s; -O2 is
-#: 30 % slower to compile and no faster to run (measured on the thesis vehicle's Hessian)
+#: compiler flags: -O1, as fast to run as -O2 and faster to compile (docs/design-notes.md#compiled-derivatives)
 _FLAGS = ("-O1", "-shared", "-fPIC")
 _TIMEOUT_S = 300
 #: the warning given (once per process: the first reason the derivatives run uncompiled)
@@ -41,10 +40,12 @@ _warned: set[str] = set()
 
 
 def enabled() -> bool:
+    """False when ``ASCENTOPT_COMPILE`` is 0, false, no or off."""
     return os.environ.get("ASCENTOPT_COMPILE", "1").strip().lower() not in ("0", "false", "no", "off")
 
 
 def cache_directory() -> Path:
+    """Where the libraries are kept: ``ASCENTOPT_CACHE``, else the user's cache directory."""
     explicit = os.environ.get("ASCENTOPT_CACHE")
     if explicit:
         return Path(explicit)

@@ -1,11 +1,9 @@
 """Exact first and second derivatives of the ascent NLP, assembled from per-point pieces.
 
-CasADi's own AD differentiates the NLP graph as a whole. It colours the columns of the full
-constraint Jacobian (about 30 colours with Hermite-Simpson, where a defect row couples the 12
-inputs of three points) and pushes every colour through the mapped point function: each point is
-differentiated in 30 directions where 12 are independent, and every B-spline call (atmosphere,
-aero table) is differentiated once per direction. Building those derivative graphs is also most
-of ``nlpsol``'s set-up time. Here the NLP is split instead into
+CasADi's own AD differentiates the NLP graph as a whole: every colour of the constraint Jacobian
+goes through every point function, so each point is differentiated in more directions than its 12
+inputs, and each B-spline call (atmosphere, aero table) once per direction. Here the NLP is split
+instead into
 
     g(w) = G(w, phi(w)),    f(w) = F(w, phi(w)),
 
@@ -22,9 +20,9 @@ point), L = lam_f F + lam_g' G, v = (w, phi) and mu = dL/dphi:
 The rest's derivatives come from CasADi's MX AD (a small, call-free graph). The per-point
 Jacobian and Hessian of the weighted outputs are SX functions of one point, built once per vehicle
 (one for its burns, one for its coasts), compiled and cached (:mod:`ascentopt.optimal.compiled`),
-and mapped over the points. The result is the same exact Hessian Ipopt gets from CasADi's AD
-(tests/unit/test_structured_derivatives.py compares them); ``benchmarks/solve_times.py`` prints
-what it saves.
+and mapped over the points: the same exact Hessian Ipopt gets from CasADi's AD
+(tests/unit/test_structured_derivatives.py compares them). What it saves:
+docs/design-notes.md#structured-derivatives.
 """
 
 from __future__ import annotations

@@ -15,17 +15,12 @@ shares of the tolerances,
 each scaled so that its sum equals the measured global error (the local errors partly cancel).
 Then, one piece at a time, the interval whose scaled share is largest gets one more piece, until
 the prediction is below half the tolerances (at most 3 pieces per interval, at most twice the
-intervals per round). An interval in n pieces counts as n^3 times more accurate: Hermite-Simpson's
-local error falls as n^4 where the trajectory is smooth, more slowly across the corner where a rate
-or attitude limit starts or ends. Local position errors alone miss the early velocity errors that
-a long flight turns into most of the miss.
+intervals per round). An interval in n pieces counts as n^3 times more accurate.
 
 **A larger miss** (a first round on a coarse mesh) halves the intervals whose local position error
-is within a factor 4 of the worst of the ascent or above 2 % of the mesh tolerance: halving the
-worst few removes far more than the prediction counts, and the 2 % rule catches many intervals of a
-few metres that add up to a miss the worst few never remove.
+is within a factor 4 of the worst of the ascent or above 2 % of the mesh tolerance.
 
-``python benchmarks/solve_times.py`` compares the prediction's constants.
+Why these rules and constants: docs/design-notes.md#mesh-refinement.
 """
 
 from __future__ import annotations

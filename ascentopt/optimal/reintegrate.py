@@ -84,8 +84,7 @@ def _interval_integrator(point: ca.Function, nodes: tuple) -> ca.Function:
     dae = {"x": x, "p": ca.vertcat(h, settings, ca.vec(points)), "t": s, "ode": ode}
     # variable-order Adams with functional iteration: the ascent is not stiff, and at this
     # tolerance Adams (orders to 12) takes far fewer steps than CVODES's default BDF (orders to
-    # 5) and needs no Jacobian. thesis_300km's optimum: a global pass 90 -> 42 ms, a local pass
-    # 71 -> 25 ms, and the re-integrated insertion moves by 4e-4 m (BDF's own error there)
+    # 5) and needs no Jacobian (timings: docs/design-notes.md#re-integration)
     options = {"abstol": _TOLERANCE, "reltol": _TOLERANCE, "max_num_steps": 200000,
                "linear_multistep_method": "adams", "nonlinear_solver_iteration": "functional"}
     return ca.integrator("reintegrate", "cvodes", dae, 0.0, 1.0, options)

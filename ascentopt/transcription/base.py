@@ -2,32 +2,18 @@
 
 A phase of duration D starting at t0 is mapped to normalised time tau in [0, 1]. Its *mesh* is a
 strictly increasing array of interval boundaries ``0 = b_0 < b_1 < ... < b_K = 1``. A transcription
-places *points* on that mesh (``points(mesh)``), where both states and controls are NLP variables,
-and provides:
+places *points* on that mesh (``points(mesh)``), where both states and controls are NLP variables;
+the first point is tau = 0 and the last is tau = 1 in every transcription, so phase linkage and
+boundary conditions use columns 0 and -1. It provides (each method below states its part):
 
-- ``defects(X, U, F, mesh, duration)``: the equations that make X a solution of dx/dt = f(x, u),
-  given X (n_x by n_points), U and F = f(X, U) evaluated at every point (n_x by n_points), as a list
-  of column expressions that must vanish. Every expression is linear in X and F.
-- ``quadrature_weights(mesh)``: w with  integral_0^1 g(tau) dtau ~= sum_i w_i g(tau_i).
-- ``interpolate_controls(mesh, U, tau)``: the control history the transcription implies, for
-  re-integration and results (numpy in, numpy out); ``interval_control_nodes()`` gives the same
-  rule as Lagrange nodes within one interval, for re-integration in CasADi.
-- ``interpolate_states(mesh, X, F, tau, duration)``: the state history the transcription implies
-  between its points (numpy), so a solution moved to a refined mesh meets the new defects up to
-  the local truncation error and Ipopt starts next to the new optimum.
-- ``free_point_ties(mesh)``: pairs (i, j) of control points that the defects never see and that
-  should be tied (u_i = u_j) to keep the NLP well posed (Radau's phase-start point).
-- ``costate_estimates(multipliers, mesh, n_states)``: the adjoint estimates the defect
-  multipliers give (Hermite-Simpson: the Simpson-defect multipliers at interval midpoints;
-  Radau: multiplier / quadrature weight at the collocation points, Garg et al. 2010).
-- ``transfer_defect_multipliers(old_mesh, new_mesh, multipliers, n_states)``: the defect
-  multipliers of a solution on ``old_mesh`` moved to ``new_mesh`` (as the densities they are), to
-  warm-start Ipopt's duals after a mesh refinement.
-- ``interval_of_point(mesh)``: which mesh interval each point belongs to (its left interval for
-  shared boundary points), so mesh refinement can split intervals.
-
-The first point is tau = 0 and the last is tau = 1 in every transcription, so phase linkage and
-boundary conditions use columns 0 and -1.
+- ``defects``: the equations, linear in X and F = f(X, U), that make X a solution of dx/dt = f(x, u);
+- ``quadrature_weights``: w with  integral_0^1 g(tau) dtau ~= sum_i w_i g(tau_i);
+- ``interpolate_controls``, ``interpolate_states``, ``interval_control_nodes``: the histories the
+  transcription implies between its points (results, re-integration, guesses on a refined mesh);
+- ``free_point_ties``: control points no defect sees, tied to keep the NLP well posed;
+- ``costate_estimates``, ``transfer_defect_multipliers``: the adjoint the defect multipliers
+  estimate, and the multipliers moved to a refined mesh (to warm-start Ipopt's duals);
+- ``interval_of_point``: the mesh interval each point belongs to, for mesh refinement.
 """
 
 from __future__ import annotations
@@ -82,6 +68,8 @@ class Mesh:
 
 
 class Transcription(ABC):
+    """A direct-collocation scheme for one phase (its contract: the module docstring)."""
+
     name: str = ""
 
     @classmethod
@@ -95,7 +83,9 @@ class Transcription(ABC):
 
     @abstractmethod
     def defects(self, X: Numeric, U: Numeric, F: Numeric, mesh: Mesh, duration: Numeric) -> list[Numeric]:
-        """Collocation equations (list of CasADi column expressions that must be zero)."""
+        """Collocation equations: given X (n_x by n_points), U and F = f(X, U) evaluated at every
+        point (n_x by n_points), a list of CasADi column expressions that must vanish, each linear
+        in X and F."""
 
     @abstractmethod
     def quadrature_weights(self, mesh: Mesh) -> np.ndarray:
@@ -103,37 +93,46 @@ class Transcription(ABC):
 
     @abstractmethod
     def interpolate_controls(self, mesh: Mesh, U: np.ndarray, tau: np.ndarray) -> np.ndarray:
-        """Controls (n_u by len(tau)) implied by the transcription between points."""
+        """Controls (n_u by len(tau)) implied by the transcription between points, for
+        re-integration and results (numpy in, numpy out)."""
 
     @abstractmethod
     def interpolate_states(self, mesh: Mesh, X: np.ndarray, F: np.ndarray, tau: np.ndarray,
                            duration: float) -> np.ndarray:
         """States (n_x by len(tau)) implied by the transcription between points; F = dx/dt at
-        the points (per unit of real time), ``duration`` the phase's length in that time."""
+        the points (per unit of real time), ``duration`` the phase's length in that time. A solution
+        moved to a refined mesh this way meets the new defects up to the local truncation error, so
+        Ipopt starts next to the new optimum."""
 
     @abstractmethod
     def interval_control_nodes(self) -> np.ndarray:
         """Positions (0..1) within one mesh interval of its points, both ends included; the
-        control inside the interval is the Lagrange polynomial through the controls there."""
+        control inside the interval is the Lagrange polynomial through the controls there (the
+        rule of :meth:`interpolate_controls`, for re-integration in CasADi)."""
 
     @abstractmethod
     def interval_of_point(self, mesh: Mesh) -> np.ndarray:
-        """Mesh interval index of each point."""
+        """Mesh interval index of each point (a boundary point shared by two intervals belongs to
+        its left one), so mesh refinement can split intervals."""
 
     def free_point_ties(self, mesh: Mesh) -> list[tuple[int, int]]:
-        """Pairs (i, j) of control points the defects never see, to be tied (u_i = u_j)."""
+        """Pairs (i, j) of control points that the defects never see and that are tied (u_i = u_j)
+        to keep the NLP well posed (Radau's phase-start point); none by default."""
         return []
 
     @abstractmethod
     def costate_estimates(self, multipliers: np.ndarray, mesh: Mesh, n_states: int) -> tuple[np.ndarray, np.ndarray]:
         """(tau, costates n_states x m) from the multipliers of ``defects`` (flat, in the order
         of ``casadi.vertcat(*defects)``): discrete estimates of the adjoint lambda(t) in the
-        NLP's units (objective per scaled state)."""
+        NLP's units (objective per scaled state). Hermite-Simpson: the Simpson-defect multipliers
+        at interval midpoints; Radau: multiplier / quadrature weight at the collocation points
+        (Garg et al. 2010)."""
 
     @abstractmethod
     def transfer_defect_multipliers(self, old_mesh: Mesh, new_mesh: Mesh, multipliers: np.ndarray,
                                     n_states: int) -> np.ndarray:
-        """Multipliers of ``defects`` on ``old_mesh`` (flat, in their order) moved to ``new_mesh``."""
+        """Multipliers of ``defects`` on ``old_mesh`` (flat, in their order) moved to ``new_mesh``
+        as the densities they are, to warm-start Ipopt's duals after a mesh refinement."""
 
     def interval_point_slices(self, mesh: Mesh) -> list[slice]:
         """Points of each interval including both ends (shared ends appear twice)."""

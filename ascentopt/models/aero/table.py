@@ -73,24 +73,14 @@ class AeroTable:
     reference_area : m^2.   reference_length : m (for C_m).
     moment_reference_station : m aft of the nose, where C_m is given.
 
-    Behaviour outside the grid
-    --------------------------
-    * Mach: smooth constant extrapolation. The grid is padded with two copies of each end
-      row, one and two end-spacings beyond it, and Mach is passed through a C1 soft clamp
-      that is the identity up to the first pad and saturates at the second, so values on
-      the grid are exact and the spline is never evaluated outside its knots.
-    * alpha: the grid is mirrored to negative angles (C_A even, C_N and C_m odd, then
-      explicitly symmetrised so C_N(0) = C_m(0) = 0 exactly) and padded with two columns
-      beyond the last angle a_e. Beyond the grid the coefficients continue as the
-      Jorgensen (1977) forms fitted to the last tabulated columns at each Mach number:
-      ``C_N, C_m -> a(M) sin(2a) cos(a/2) + b(M) sin(a)|sin(a)|`` through the last two
-      angles (potential + crossflow law, so C_N keeps growing like sin^2 a and returns to
-      0 at 180 deg), and ``C_A -> C_A(M, a_e) cos(a)|cos(a)| / cos^2(a_e)`` (the axial
-      force held at its edge value, fading with the axial dynamic pressure and reversing
-      beyond 90 deg). The join is C1: with s = soft_clamp(alpha),
-      ``C = C_table(M, s) + E(M, alpha) - E(M, s)``.
+    Outside the grid (valid for alpha in [-pi, pi]; how: docs/design-notes.md#aerodynamic-tables):
 
-    Valid for alpha in [-pi, pi].
+    * Mach: smooth constant extrapolation; values on the grid are exact.
+    * alpha: mirrored to negative angles (C_A even, C_N and C_m odd, C_N(0) = C_m(0) = 0 exactly);
+      beyond the last angle a_e the Jorgensen (1977) forms fitted to the last columns at each Mach,
+      ``C_N, C_m -> a(M) sin(2a) cos(a/2) + b(M) sin(a)|sin(a)|`` and
+      ``C_A -> C_A(M, a_e) cos(a)|cos(a)| / cos^2(a_e)``, joined C1:
+      ``C = C_table(M, s) + E(M, alpha) - E(M, s)`` with s = soft_clamp(alpha).
     """
 
     def __init__(self, mach: ArrayLike, alpha: ArrayLike, axial_power_on: ArrayLike, axial_power_off: ArrayLike,
