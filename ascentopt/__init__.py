@@ -9,11 +9,11 @@ Load a mission, solve for the optimal ascent, inspect the result::
 """
 
 from .errors import ModelError, ProblemError
+from .mission.problem import MissionProblem
+from .mission.summary import summarize
 from .models.atmosphere import us76
 from .optimal.solve import solve
-from .mission.problem import MissionProblem
 from .results import AscentResult
-from .mission.summary import summarize
 
 __version__ = "0.1.0"
 

@@ -12,7 +12,8 @@ dynamics, the default) and in SX (everything inlined), side by side with their r
 solve time of Delta III on meshes from about 100 to 3200 nodes with the fitted exponent of
 time ~ nodes^p; and Delta III and thesis_300km with the NLP derivatives assembled from per-point
 pieces (the default), compiled and not, against CasADi's AD of the whole graph; and the mesh
-refinement rule's assumed accuracy gain per piece against alternatives (rounds, nodes, iterations). Timings on a shared machine are noisy: compare within one run.
+refinement rule's assumed accuracy gain per piece against alternatives (rounds, nodes,
+iterations). Timings on a shared machine are noisy: compare within one run.
 """
 
 from __future__ import annotations
@@ -67,7 +68,7 @@ def graph_comparison() -> None:
     print(f"\nDelta III, 20 intervals per phase, no refinement: NLP graph in MX versus SX (fastest of {REPEAT})")
     rows = {}
     for symbolic in ("MX", "SX"):
-        _, r, load, total, _ = timed_solve(ROOT / "problems" / "delta_iii.toml", refine=False,
+        _, r, _load, total, _ = timed_solve(ROOT / "problems" / "delta_iii.toml", refine=False,
                                         symbolic=symbolic)
         rows[symbolic] = (r.build_seconds, r.solve_seconds, total, r.iterations, r.final_mass)
         print(f"  {symbolic}: build {r.build_seconds:.3f} s, solve {r.solve_seconds:.3f} s, total {total:.3f} s, "
@@ -92,7 +93,7 @@ def derivative_comparison() -> None:
             previous = os.environ.get("ASCENTOPT_COMPILE")
             os.environ["ASCENTOPT_COMPILE"] = compile_flag
             try:
-                problem, r, _, total, _ = timed_solve(ROOT / "problems" / f"{name}.toml",
+                _problem, r, _, total, _ = timed_solve(ROOT / "problems" / f"{name}.toml",
                                                       structured_derivatives=structured)
             finally:
                 if previous is None:

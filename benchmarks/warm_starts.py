@@ -36,7 +36,7 @@ def attempt(problem, method: str):
     t0 = time.perf_counter()
     try:
         guess, note = warm_start_guess(problem, method)
-    except Exception as exc:                      # the engineering method does not apply
+    except Exception as exc:  # noqa: BLE001 -- a benchmark row records why a method does not apply
         return {"method": method, "success": False, "iterations": 0, "seconds": time.perf_counter() - t0,
                 "status": f"no warm start: {exc}", "fallback": False}
     result = solve(problem, guess=guess)
@@ -101,6 +101,7 @@ def reachable(problem) -> bool:
     vehicle: 26.7 kg to 1000 km due east, nothing at 1300 km), so their failure says nothing
     about the optimizer's robustness."""
     import math
+
     from ascentopt.optimal.azimuth import planar_problem
     from ascentopt.optimal.solve import solve
     from ascentopt.orbit import launch_azimuth_rotating
@@ -129,7 +130,7 @@ def sweep(points: int, workers: int, methods=("default", "newton"), yaw_steering
           f"({'with' if yaw_steering else 'no'} yaw steering), {VEHICLES[vehicle]}"
           + (f", attitude rates <= {rate_limit:g} deg/s" if rate_limit is not None else ""))
     totals = {m: [0, []] for m in methods}
-    fallbacks = {m: 0 for m in methods}
+    fallbacks = dict.fromkeys(methods, 0)
     reachable_count = 0
     with ProcessPoolExecutor(workers) as pool:
         for altitude, inclination, rows, within in pool.map(sweep_point, grid):

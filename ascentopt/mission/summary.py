@@ -64,7 +64,8 @@ class MissionSummary:
         t = p.target
         r = e.radius
         lines += ["", f"Target ({t.kind}): perigee {(t.perigee_radius - r) / 1e3:.2f} km, apogee "
-                      f"{(t.apogee_radius - r) / 1e3:.2f} km, a = {t.semi_major_axis / 1e3:.3f} km, e = {t.eccentricity:.6f}"
+                      f"{(t.apogee_radius - r) / 1e3:.2f} km, a = {t.semi_major_axis / 1e3:.3f} km, "
+                      f"e = {t.eccentricity:.6f}"
                       + ("" if t.inclination is None else f", i = {math.degrees(t.inclination):.3f} deg")
                       + ("" if t.raan is None else f", RAAN = {math.degrees(t.raan):.3f} deg")
                       + ("" if t.argument_of_perigee is None else

@@ -114,12 +114,12 @@ class Earth:
 
     # -- constructors ---------------------------------------------------------------------
     @classmethod
-    def wgs84(cls) -> "Earth":
+    def wgs84(cls) -> Earth:
         """WGS-84 ellipsoid with J2 gravity and rotation (NIMA TR8350.2)."""
         return cls("oblate", WGS84_MU, WGS84_EQUATORIAL_RADIUS, WGS84_ROTATION_RATE,
                    WGS84_J2, WGS84_FLATTENING)
 
-    def with_flat_reference(self, up_unit_vector) -> "Earth":
+    def with_flat_reference(self, up_unit_vector) -> Earth:
         """The flat model needs the launch site's vertical; other models ignore it."""
         up = np.asarray(up_unit_vector, dtype=float).ravel()
         return replace(self, flat_up=tuple(float(u) for u in up / np.linalg.norm(up)))

@@ -263,8 +263,8 @@ class _Round:
         return sum(len(p.tau) for p in self.phases)
 
 
-def _solve_round(problem: MissionProblem, context: _Context, meshes, guess, options: dict, sensitivities: bool | None = None,
-                 previous: SolutionDuals | None = None) -> _Round:
+def _solve_round(problem: MissionProblem, context: _Context, meshes, guess, options: dict,
+                 sensitivities: bool | None = None, previous: SolutionDuals | None = None) -> _Round:
     """Build and solve the NLP on ``meshes`` from ``guess``; with ``previous`` (the multipliers of
     another round, on other meshes) its multipliers are carried over
     (:mod:`ascentopt.optimal.multipliers`). ``sensitivities`` defaults to the context's."""

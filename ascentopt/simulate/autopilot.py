@@ -167,7 +167,7 @@ class AttitudeHistory:
 
     # -- construction ----------------------------------------------------------------------
     @classmethod
-    def from_result(cls, result) -> "AttitudeHistory":
+    def from_result(cls, result) -> AttitudeHistory:
         """From an :class:`ascentopt.AscentResult` (its ``phase_solutions``: states 9 x n with r, v,
         m, pitch, yaw; controls pitch rate, yaw rate, throttle)."""
         phases = [HistoryPhase(p.times, p.states[7], p.states[8], p.controls[0], p.controls[1],
@@ -189,7 +189,7 @@ class AttitudeHistory:
                            for p in self.phases]}
 
     @classmethod
-    def from_dict(cls, data: dict) -> "AttitudeHistory":
+    def from_dict(cls, data: dict) -> AttitudeHistory:
         def array(entry, key):
             value = entry.get(key)
             return None if value is None else np.asarray(value, float)
@@ -205,7 +205,7 @@ class AttitudeHistory:
         return path
 
     @classmethod
-    def read_json(cls, path) -> "AttitudeHistory":
+    def read_json(cls, path) -> AttitudeHistory:
         return cls.from_dict(json.loads(Path(path).read_text()))
 
     # -- queries -----------------------------------------------------------------------------
@@ -232,7 +232,7 @@ class AttitudeHistory:
         return np.concatenate([last.position[:, -1], last.velocity[:, -1], [mass]])
 
     @classmethod
-    def from_trajectory_csv(cls, path, payload_mass: float | None = None) -> "AttitudeHistory":
+    def from_trajectory_csv(cls, path, payload_mass: float | None = None) -> AttitudeHistory:
         """From the ``trajectory.csv`` that ``ascentopt solve`` writes (one row per NLP point,
         columns "name [unit]", a phase column; angles in deg): time, pitch, yaw, their rates,
         throttle, x..vz and mass."""
@@ -447,7 +447,7 @@ class EnergyCutoff:
     mu: float
 
     @classmethod
-    def from_state(cls, position, velocity, mu) -> "EnergyCutoff":
+    def from_state(cls, position, velocity, mu) -> EnergyCutoff:
         return cls(float(specific_energy(ca.DM(position), ca.DM(velocity), mu)), float(mu))
 
     def function(self) -> ca.Function:

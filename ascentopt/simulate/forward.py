@@ -21,7 +21,6 @@ converts to a warm start for the NLP (:meth:`Flight.to_guess`).
 
 from __future__ import annotations
 
-import functools
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
 
@@ -71,10 +70,15 @@ class FlightModel:
         self.launch_frame, (self.r0, self.v0) = launch_geometry(problem)
         self.dynamics = make_dynamics(problem, self.launch_frame)
         self.propulsion = [phase_propulsion(problem, ph) for ph in problem.phases]
+        self._translational: dict[int, ca.Function] = {}
 
-    @functools.lru_cache(maxsize=32)
     def translational(self, phase_index: int) -> ca.Function:
-        """(state [r, v, m], pitch, yaw) -> d(state)/dt, SI, at full throttle."""
+        """(state [r, v, m], pitch, yaw) -> d(state)/dt, SI, at full throttle (built once per phase)."""
+        if phase_index not in self._translational:
+            self._translational[phase_index] = self._build_translational(phase_index)
+        return self._translational[phase_index]
+
+    def _build_translational(self, phase_index: int) -> ca.Function:
         x = ca.SX.sym("x", 7)
         attitude = ca.SX.sym("attitude", 2)
         full = ca.vertcat(x, attitude)

@@ -14,7 +14,7 @@ class AttitudeProfile:
         self.trajectories = trajectories
 
     @classmethod
-    def from_result(cls, result, samples_per_step: int = 8) -> "AttitudeProfile":
+    def from_result(cls, result, samples_per_step: int = 8) -> AttitudeProfile:
         """The attitude of an optimum (an :class:`ascentopt.results.AscentResult`), sampled
         ``samples_per_step`` times between its points by its transcription's own polynomials.
         Linear interpolation between the points alone left thesis_300km's replay 45 m and

@@ -81,8 +81,8 @@ class SixDofSettings:
     guidance: bool = True
     cutoff: str = "energy"
     nose_length: float | None = None
-    autopilot: AutopilotDesign = AutopilotDesign()
-    guidance_design: GuidanceDesign = GuidanceDesign()
+    autopilot: AutopilotDesign = field(default_factory=AutopilotDesign)
+    guidance_design: GuidanceDesign = field(default_factory=GuidanceDesign)
     wind: WindProfile | None = None
     gust: Gust | None = None
     jit: bool = True                  # compile the burn step to machine code (needs a C compiler)

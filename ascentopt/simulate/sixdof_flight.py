@@ -239,7 +239,7 @@ class FlightIntegration:
         self.mode = mode
         step = (min(self.settings.burn_step, self.settings.actuator_time_constant)
                 if mode == "burn" else self.settings.coast_step)
-        n = max(1, int(math.ceil((t1 - t0) / step - 1e-9)))
+        n = max(1, math.ceil((t1 - t0) / step - 1e-9))
         h = (t1 - t0) / n
         clock = self.sim.clock if (watch and interval.guided and self.sim.clock is not None) else None
         packed = None
@@ -248,7 +248,7 @@ class FlightIntegration:
             packed = np.vstack([np.full((1, n), h), u[:, 0:-1:2], u[:, 1::2], u[:, 2::2]])
         else:
             energies = [(t0, float(self.sim.energy_residual(self.x[0:6])) + self.sim.cutoff.target_energy)]
-        every = max(1, int(round(self.settings.record_step / h)))
+        every = max(1, round(float(self.settings.record_step / h)))
         x, first = self.x[:size].copy(), 0
         for count in chunk_sizes(n, CLOCK_CHUNK if clock is not None else CHUNKS[0]):
             if clock is None:

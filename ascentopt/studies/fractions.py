@@ -207,7 +207,8 @@ class FractionStudy:
         fig, axes = new_figure(1, 2, figsize=(11, 4.5))
         labels = [c.label for c in self.cases]
         x = list(range(len(self.cases)))
-        margins = [c.optimum_propellant_left_kg if c.optimum_propellant_left_kg is not None else 0.0 for c in self.cases]
+        margins = [0.0 if c.optimum_propellant_left_kg is None else c.optimum_propellant_left_kg
+                   for c in self.cases]
         colors = ["C2" if c.optimum_reaches_orbit else "C3" for c in self.cases]
         axes[0].bar(x, margins, color=colors)
         axes[0].set_ylabel("optimum: propellant left at insertion [kg]")
@@ -292,7 +293,8 @@ def fraction_study(template, cases: list[str] | None = None, law: bool = True, m
             continue
         t0 = time.perf_counter()
         stage3 = problem.vehicle.stages[-1]
-        case = FractionCase(key, label, float(key[:4]), stage3.propellant_mass / (stage3.mass + problem.vehicle.payload_mass),
+        stage3_fraction = stage3.propellant_mass / (stage3.mass + problem.vehicle.payload_mass)
+        case = FractionCase(key, label, float(key[:4]), stage3_fraction,
                             stage3.engine.vacuum_isp, problem.vehicle.liftoff_mass, thesis)
         if law:
             say(f"{label}: the thesis's law")
