@@ -71,13 +71,13 @@ def trajectory_guess(phases: Sequence[PhaseSolution], payload: float,
                             for p in phases], payload, converged=True)
 
 
-def _interpolant(phase: PhaseSolution, transcription: Transcription):
+def _interpolant(phase: PhaseSolution, transcription: Transcription) -> Callable | None:
     """times -> (states, controls) of ``phase`` by the transcription's own polynomials."""
     if phase.duration <= 0:
         return None
     slopes = phase.slopes
 
-    def sample(times):
+    def sample(times: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         tau = (np.asarray(times, float) - phase.start_time) / phase.duration
         return (transcription.interpolate_states(phase.mesh, phase.states, slopes, tau, phase.duration),
                 transcription.interpolate_controls(phase.mesh, phase.controls, tau))

@@ -10,6 +10,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from ..dynamics.point_mass import PointMassDynamics, Propulsion
+from ..errors import ProblemError
 from ..frames import launch_frame_matrix
 from ..orbit import launch_azimuth
 
@@ -22,8 +23,10 @@ def launch_geometry(problem: MissionProblem) -> tuple[np.ndarray, tuple[np.ndarr
     site = problem.launch_site
     if site.azimuth is not None:
         azimuth = site.azimuth
-    else:
+    elif problem.target.inclination is not None:
         azimuth = launch_azimuth(problem.target.inclination, site.latitude)
+    else:
+        raise ProblemError("launch_site.azimuth_deg", "is needed when the target fixes no inclination")
     frame = np.asarray(launch_frame_matrix(site.latitude, site.longitude, azimuth), float).T
     r0, v0 = problem.earth.surface_state(site.latitude, site.longitude, site.altitude)
     return frame, (np.asarray(r0, float).ravel(), np.asarray(v0, float).ravel())

@@ -14,7 +14,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field, replace
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, cast
 
 import numpy as np
 
@@ -24,7 +24,10 @@ from ..jsonio import write_json
 from ..mission.objectives import OBJECTIVES
 
 if TYPE_CHECKING:
+    from matplotlib.figure import Figure
+
     from ..mission.problem import MissionProblem
+    from ..simulate.forward import Flight
 
 #: time series overlaid in the comparison figure: (name, factor, label)
 PANELS = (("altitude", 1e-3, "altitude [km]"), ("inertial_speed", 1.0, "inertial speed [m/s]"),
@@ -95,7 +98,8 @@ class Comparison:
         rows += ["", "![comparison](compare.png)", ""]
         return "\n".join(rows)
 
-    def write(self, directory) -> list[Path]:
+    def write(self, directory: str | Path) -> list[Path]:
+        """compare.json, compare.md and compare.png in ``directory``."""
         out = Path(directory)
         out.mkdir(parents=True, exist_ok=True)
         write_json(out / "compare.json", self.to_dict())
@@ -163,13 +167,14 @@ def compare(problem: MissionProblem) -> Comparison:
         if design.flight is None:
             methods.append(MethodOutcome(label, False, reason=getattr(design, "message", "no flight")))
             continue
-        flight = design.flight
+        flight = cast("Flight", design.flight)
         methods.append(_outcome(label, problem, flight.phases, flight.insertion,
                                 problem.vehicle.payload_mass, reached, flight))
     return Comparison(problem.name, methods, max_payload)
 
 
-def comparison_figure(comparison: Comparison):
+def comparison_figure(comparison: Comparison) -> Figure:
+    """The methods' histories overlaid, one panel per quantity."""
     from ..plotting import new_figure
     fig, axes = new_figure(3, 2, figsize=(11, 9), sharex=True)
     for method in comparison.methods:
