@@ -8,15 +8,6 @@ Two layers of code live here:
     geometric altitude. It is piecewise (kinks at the layer boundaries) and not meant for the
     optimizer; it is what the smooth model is fitted to and what tests compare against.
 
-``TabulatedUS76`` / ``us76_tabulated(altitude_m, ...)``
-    The standard as a table-lookup simulator uses it: the density ratio rho/rho0 of us76() at
-    a set of nodes, rounded to the five significant figures the standard's Table I prints, and
-    interpolated linearly in geometric altitude. Numpy only (not for the optimizer): it exists
-    to fly verification cases the way the NASA NESC tools did (ascentopt/nesc.py). Linear
-    interpolation of a near-exponential over-estimates it between the nodes by about
-    (dh/H)^2/8, H the density scale height: with 1 km nodes up to 0.15 % below 11 km and
-    0.31 % in the isothermal 11-20 km layer (H = 6.3 km); with 500 m nodes a quarter of that.
-
 Model classes (``SmoothUS76``, ``ExponentialAtmosphere``, ``NoAtmosphere``)
     One interface (:class:`Atmosphere`): ``density``, ``pressure``, ``speed_of_sound``,
     ``temperature``, each a function of geometric altitude in metres written with CasADi
@@ -77,8 +68,6 @@ __all__ = [
     "ExponentialAtmosphere",
     "NoAtmosphere",
     "SmoothUS76",
-    "TabulatedUS76",
-    "US76_SEA_LEVEL_DENSITY",
     "US76_MAX_ALTITUDE",
     "US76_MIN_ALTITUDE",
     "geometric_to_geopotential",
@@ -86,8 +75,6 @@ __all__ = [
     "smooth_us76_grid",
     "upper_number_densities",
     "us76",
-    "us76_table_nodes",
-    "us76_tabulated",
 ]
 
 # ---------------------------------------------------------------------------------------------
@@ -483,156 +470,6 @@ def us76(altitude_m) -> AtmosphereState:
     if altitudes.ndim == 0:
         return AtmosphereState(*(float(out[0]) for out in outputs))
     return AtmosphereState(*(out.reshape(altitudes.shape) for out in outputs))
-
-
-# =============================================================================================
-# Tabulated form: the standard as a table-lookup simulator evaluates it (numpy)
-# =============================================================================================
-
-#: Sea-level density of the standard, kg/m^3 (Table I: 1.2250), the divisor of the density ratio
-#: sigma = rho / rho0 that Table I prints (eq. 42 gives 1.2249991 kg/m^3 with the Table 2
-#: constants; the table's ratio is taken against the printed 1.2250).
-US76_SEA_LEVEL_DENSITY = 1.2250
-
-#: Significant figures of the ratios printed in Table I of the standard.
-US76_TABLE_DIGITS = 5
-
-
-def us76_table_nodes(spacing_m: float = 1_000.0, bottom_m: float = US76_MIN_ALTITUDE,
-                     top_m: float = US76_MAX_ALTITUDE) -> np.ndarray:
-    """Geometric altitudes (m) k * spacing_m from ``bottom_m`` to ``top_m`` (both rounded inwards
-    to a multiple of the spacing): the nodes of an evenly spaced table."""
-    try:
-        spacing, bottom, top = float(spacing_m), float(bottom_m), float(top_m)
-    except (TypeError, ValueError) as exc:
-        raise ModelError(f"us76 table: spacing and bounds must be numbers, got {spacing_m!r}, "
-                         f"{bottom_m!r}, {top_m!r}") from exc
-    if not (math.isfinite(spacing) and spacing > 0.0):
-        raise ModelError(f"us76 table: node spacing must be > 0 m, got {spacing_m!r}")
-    first, last = math.ceil(bottom / spacing - 1e-9), math.floor(top / spacing + 1e-9)
-    if last <= first:
-        raise ModelError(f"us76 table: fewer than two nodes of spacing {spacing:g} m between "
-                         f"{bottom:g} m and {top:g} m")
-    return spacing * np.arange(first, last + 1, dtype=float)
-
-
-def _round_significant(values: np.ndarray, digits: int) -> np.ndarray:
-    """Each value rounded to ``digits`` significant figures, as printed in decimal."""
-    return np.array([float(f"{value:.{digits - 1}e}") for value in values])
-
-
-class TabulatedUS76:
-    """U.S. Standard Atmosphere 1976 as a table lookup (numpy; floats or arrays of altitude).
-
-    ``density(h) = sea_level_density * sigma(h)`` with sigma the density ratio rho/rho0 of
-    :func:`us76` (rho0 = 1.2250 kg/m^3) at the nodes ``nodes_m`` (geometric altitude, m), rounded
-    to ``digits`` significant figures (5 as in Table I of the standard; ``None`` keeps the exact
-    ratio), and interpolated LINEARLY in geometric altitude between the nodes. Temperature and
-    speed of sound are those of :func:`us76`; pressure follows from the gas law with the
-    tabulated density (p = p_us76 * rho / rho_us76, i.e. the same R* T_M / M0).
-
-    Nodes default to every ``spacing_m`` (1 km) over the standard's range (-5 km .. 1000 km).
-    Altitudes outside [nodes[0], nodes[-1]] raise :class:`ModelError`.
-
-    This is the representation of the NASA simulation tools of the NESC check-cases
-    (NASA/TM-2015-218675): their printed air density is this table times 2.3769e-3 slug/ft^3
-    to their print precision, sim_01 with 1 km nodes, sim_02 with 500 m nodes above 1 km (see
-    ascentopt/nesc.py ``tool_atmosphere``). Not CasADi: it is for verification flights, not
-    for the optimizer (linear interpolation has kinks at every node).
-    """
-
-    kind = "us76-table"
-
-    def __init__(self, nodes_m=None, *, spacing_m: float = 1_000.0,
-                 digits: int | None = US76_TABLE_DIGITS,
-                 sea_level_density: float = US76_SEA_LEVEL_DENSITY):
-        if nodes_m is None:
-            nodes = us76_table_nodes(spacing_m)
-        else:
-            try:
-                nodes = np.array(nodes_m, dtype=float).reshape(-1)
-            except (TypeError, ValueError) as exc:
-                raise ModelError(f"us76 table: nodes must be numbers (m), got {nodes_m!r}") from exc
-        if nodes.size < 2 or not np.all(np.diff(nodes) > 0.0):
-            raise ModelError("us76 table: nodes must be at least two strictly increasing altitudes")
-        _validated_altitudes(nodes)      # NaN / outside the standard's range
-        if digits is not None and (isinstance(digits, bool) or not isinstance(digits, int)
-                                   or not 1 <= digits <= 17):
-            raise ModelError(f"us76 table: digits must be an integer 1..17 or None, got {digits!r}")
-        try:
-            rho0 = float(sea_level_density)
-        except (TypeError, ValueError) as exc:
-            raise ModelError(f"us76 table: sea_level_density must be a number, "
-                             f"got {sea_level_density!r}") from exc
-        if not (math.isfinite(rho0) and rho0 > 0.0):
-            raise ModelError(f"us76 table: sea_level_density must be > 0 kg/m^3, "
-                             f"got {sea_level_density!r}")
-        ratios = us76(nodes).density / US76_SEA_LEVEL_DENSITY
-        if digits is not None:
-            ratios = _round_significant(ratios, digits)
-        self.nodes = nodes
-        self.ratios = ratios
-        self.digits = digits
-        self.sea_level_density = rho0
-        self.nodes.setflags(write=False)
-        self.ratios.setflags(write=False)
-
-    def _altitudes(self, altitude) -> np.ndarray:
-        if isinstance(altitude, _CASADI_TYPES):
-            raise ModelError("us76 table: numpy only (floats or arrays), not CasADi expressions")
-        altitudes = _validated_altitudes(altitude)
-        low, high = self.nodes[0], self.nodes[-1]
-        outside = (altitudes < low) | (altitudes > high)
-        if outside.any():
-            raise ModelError(f"us76 table: altitude {altitudes[outside].reshape(-1)[0]:.10g} m is "
-                             f"outside the table [{low:.10g} m, {high:.10g} m]")
-        return altitudes
-
-    @staticmethod
-    def _out(values: np.ndarray):
-        return float(values) if values.ndim == 0 else values
-
-    def density(self, altitude):
-        """Tabulated density, kg/m^3."""
-        altitudes = self._altitudes(altitude)
-        return self._out(self.sea_level_density * np.interp(altitudes, self.nodes, self.ratios))
-
-    def __call__(self, altitude) -> AtmosphereState:
-        """The full state: us76() temperature and speed of sound, tabulated density, and the
-        pressure of that density by the gas law."""
-        altitudes = self._altitudes(altitude)
-        exact = us76(altitudes)
-        density = self.sea_level_density * np.interp(altitudes, self.nodes, self.ratios)
-        pressure = np.asarray(exact.pressure) * density / np.asarray(exact.density)
-        return AtmosphereState(exact.temperature, self._out(pressure), self._out(density),
-                               exact.speed_of_sound)
-
-    def pressure(self, altitude):
-        """Pressure of the tabulated density (gas law with the us76 temperature), Pa."""
-        return self(altitude).pressure
-
-    def temperature(self, altitude):
-        """Kinetic temperature of us76(), K."""
-        return self(altitude).temperature
-
-    def speed_of_sound(self, altitude):
-        """Speed of sound of us76(), m/s."""
-        return self(altitude).speed_of_sound
-
-    def __repr__(self) -> str:
-        digits = "exact ratios" if self.digits is None else f"ratios to {self.digits} figures"
-        return (f"TabulatedUS76({self.nodes.size} nodes, {self.nodes[0]:g} m to "
-                f"{self.nodes[-1]:g} m, {digits}, rho0 = {self.sea_level_density:.8g} kg/m^3)")
-
-
-def us76_tabulated(altitude_m, nodes_m=None, *, spacing_m: float = 1_000.0,
-                   digits: int | None = US76_TABLE_DIGITS,
-                   sea_level_density: float = US76_SEA_LEVEL_DENSITY) -> AtmosphereState:
-    """:class:`TabulatedUS76` state at ``altitude_m`` (builds the table on every call; keep a
-    ``TabulatedUS76`` for repeated use)."""
-    table = TabulatedUS76(nodes_m, spacing_m=spacing_m, digits=digits,
-                          sea_level_density=sea_level_density)
-    return table(altitude_m)
 
 
 # =============================================================================================

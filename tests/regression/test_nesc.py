@@ -16,8 +16,9 @@ import numpy as np
 import pytest
 
 from ascentopt import nesc
-from ascentopt.dml import load_dml
-from ascentopt.models.atmosphere import TabulatedUS76, us76
+from ascentopt.models.atmosphere import us76
+from ascentopt.nesc.atmospheres import TabulatedUS76
+from ascentopt.nesc.dml import load_dml
 
 SLUG_PER_FT3 = (4.4482216152605 / 0.3048) / 0.3048 ** 3     # kg/m^3
 FOOT_POUND = 4.4482216152605 * 0.3048                       # N m

@@ -1,4 +1,4 @@
-"""Tests of ascentopt.models.atmosphere.
+"""Tests of ascentopt.models.atmosphere (and of ascentopt.nesc.atmospheres, its NASA tables).
 
 Sources of expected numbers (every literal below names one of these):
 
@@ -29,17 +29,19 @@ from ascentopt.errors import ModelError
 from ascentopt.models import atmosphere as atm
 from ascentopt.models.atmosphere import (
     ATMOSPHERE_KINDS,
-    US76_SEA_LEVEL_DENSITY,
     Atmosphere,
     AtmosphereState,
     ExponentialAtmosphere,
     NoAtmosphere,
     SmoothUS76,
-    TabulatedUS76,
     make_atmosphere,
     smooth_us76_grid,
     upper_number_densities,
     us76,
+)
+from ascentopt.nesc.atmospheres import (
+    US76_SEA_LEVEL_DENSITY,
+    TabulatedUS76,
     us76_table_nodes,
     us76_tabulated,
 )

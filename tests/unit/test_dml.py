@@ -1,4 +1,4 @@
-"""Tests of ascentopt.dml, the DAVE-ML (ANSI/AIAA S-119) reader.
+"""Tests of ascentopt.nesc.dml, the DAVE-ML (ANSI/AIAA S-119) reader.
 
 The three NASA two-stage-rocket models (NASA/TM-2015-218675 check-case 17, copied to
 ascentopt/data/nesc/) are checked against the values written in them: table entries at their
@@ -12,7 +12,7 @@ from pathlib import Path
 
 import pytest
 
-from ascentopt.dml import DmlError, DmlModel, load_dml
+from ascentopt.nesc.dml import DmlError, DmlModel, load_dml
 
 DATA = Path(__file__).resolve().parents[2] / "ascentopt" / "data" / "nesc"
 

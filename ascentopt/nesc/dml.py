@@ -45,7 +45,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Callable, Mapping
 
-from .errors import ModelError
+from ..errors import ModelError
 
 __all__ = ["DmlError", "DmlModel", "DmlVariable", "load_dml"]
 
