@@ -19,9 +19,9 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from ..errors import ModelError
-from ..models.atmosphere import _CASADI_TYPES as CASADI_TYPES
-from ..models.atmosphere import _validated_altitudes as validated_altitudes
-from ..models.atmosphere import US76_MAX_ALTITUDE, US76_MIN_ALTITUDE, AtmosphereState, us76
+from ..models.atmosphere.base import CASADI_TYPES
+from ..models.atmosphere.standard import (US76_MAX_ALTITUDE, US76_MIN_ALTITUDE, AtmosphereState,
+                                          us76, validated_altitudes)
 from . import us_units
 
 __all__ = ["ATMOSPHERES", "TOOLS_SEA_LEVEL_DENSITY", "TabulatedUS76", "US76_SEA_LEVEL_DENSITY",

@@ -26,7 +26,6 @@ import numpy as np
 import pytest
 
 from ascentopt.errors import ModelError
-from ascentopt.models import atmosphere as atm
 from ascentopt.models.atmosphere import (
     ATMOSPHERE_KINDS,
     Atmosphere,
@@ -39,6 +38,8 @@ from ascentopt.models.atmosphere import (
     upper_number_densities,
     us76,
 )
+from ascentopt.models.atmosphere import smooth as smooth_module
+from ascentopt.models.atmosphere import standard as atm
 from ascentopt.nesc.atmospheres import (
     US76_SEA_LEVEL_DENSITY,
     TabulatedUS76,
@@ -407,7 +408,7 @@ def test_smooth_us76_grid_is_exposed(smooth):
 
 
 def test_smooth_us76_builds_fast_and_once():
-    atm._smooth_us76_model.cache_clear()
+    smooth_module._smooth_us76_model.cache_clear()
     atm._upper_region_table.cache_clear()
     start = time.perf_counter()
     first = SmoothUS76()

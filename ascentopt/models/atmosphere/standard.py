@@ -1,22 +1,9 @@
-"""Atmosphere models: the U.S. Standard Atmosphere 1976 and two simple stand-ins.
+"""The U.S. Standard Atmosphere 1976 (NOAA-S/T 76-1562, NASA-TM-X-74335), exact, in numpy.
 
-Two layers of code live here:
+:func:`us76` evaluates the standard from its own defining equations, -5 km to 1000 km geometric
+altitude. It is piecewise (kinks at the layer boundaries) and not meant for the optimizer: it is
+what :class:`~.smooth.SmoothUS76` is fitted to and what the tests compare against.
 
-``us76(altitude_m)``
-    The reference: the U.S. Standard Atmosphere 1976 (NOAA-S/T 76-1562, NASA-TM-X-74335),
-    evaluated with numpy from the standard's own defining equations, -5 km to 1000 km
-    geometric altitude. It is piecewise (kinks at the layer boundaries) and not meant for the
-    optimizer; it is what the smooth model is fitted to and what tests compare against.
-
-Model classes (``SmoothUS76``, ``ExponentialAtmosphere``, ``NoAtmosphere``)
-    One interface (:class:`Atmosphere`): ``density``, ``pressure``, ``speed_of_sound``,
-    ``temperature``, each a function of geometric altitude in metres written with CasADi
-    operations, so it accepts a float, a numpy scalar or array, ``casadi.DM``, ``SX`` or ``MX``.
-    Floats give floats, numpy arrays give numpy arrays of the same shape, CasADi types give
-    CasADi expressions.
-
-The 1976 standard in brief
---------------------------
 Below 86 km the air is one mixed gas of molar mass M0. Temperature is prescribed as the
 *molecular-scale* temperature T_M, linear in *geopotential* altitude H over seven layers
 (Table 4 of the standard); pressure follows from hydrostatic balance in each layer, density from
@@ -26,13 +13,12 @@ M/M0 departs from 1 only between 80 and 86 km (Table 8).
 Above 86 km the standard prescribes the kinetic temperature as a function of *geometric*
 altitude Z in four segments (isothermal, elliptical, linear, exponential approach to
 T_inf = 1000 K) and the number densities of N2, O, O2, Ar, He and H from the diffusion
-equations. Pressure is then n k T and density sum(n_i M_i) / N_A.
-This module integrates those equations once on a 10 m grid (about 30 ms, cached on first use)
-and interpolates log pressure and log density linearly on that grid, which adds less than
-1e-6 relative error.
+equations. Pressure is then n k T and density sum(n_i M_i) / N_A. Those equations are
+integrated once on a 10 m grid (cached on first use) and log pressure and log density are
+interpolated linearly on it, which adds less than 1e-6 relative error.
 
-Equation and table numbers are those of NOAA-S/T 76-1562; they are quoted only where the
-numbering is certain.
+Equation and table numbers are those of NOAA-S/T 76-1562, quoted only where the numbering is
+certain.
 
 Legend for the equation bodies
 ------------------------------
@@ -51,30 +37,26 @@ from __future__ import annotations
 
 import functools
 import math
-from dataclasses import dataclass
-from typing import Any, NamedTuple, Protocol, runtime_checkable
+from typing import Any, NamedTuple
 
-import casadi as ca
 import numpy as np
 
-from ..constants import G0, US76_GAMMA, US76_GAS_CONSTANT, US76_SEA_LEVEL_MOLAR_MASS
-from ..errors import ModelError
-from .splines import call_spline
+from ...constants import G0, US76_GAMMA, US76_GAS_CONSTANT, US76_SEA_LEVEL_MOLAR_MASS
+from ...errors import ModelError
 
 __all__ = [
-    "ATMOSPHERE_KINDS",
-    "Atmosphere",
     "AtmosphereState",
-    "ExponentialAtmosphere",
-    "NoAtmosphere",
-    "SmoothUS76",
+    "SEA_LEVEL_SPEED_OF_SOUND",
+    "US76_EARTH_RADIUS",
     "US76_MAX_ALTITUDE",
     "US76_MIN_ALTITUDE",
+    "US76_SEA_LEVEL_PRESSURE",
+    "US76_SEA_LEVEL_TEMPERATURE",
     "geometric_to_geopotential",
-    "make_atmosphere",
-    "smooth_us76_grid",
+    "kink_altitudes",
     "upper_number_densities",
     "us76",
+    "validated_altitudes",
 ]
 
 # ---------------------------------------------------------------------------------------------
@@ -184,7 +166,7 @@ class AtmosphereState(NamedTuple):
     speed_of_sound: Any
 
 
-def geometric_to_geopotential(altitude_m):
+def geometric_to_geopotential(altitude_m: Any) -> Any:
     """Geopotential altitude H = r0 Z / (r0 + Z) of geometric altitude Z (eq. 18, r0 = 6356766 m).
 
     Works on floats, numpy arrays and CasADi expressions.
@@ -192,11 +174,7 @@ def geometric_to_geopotential(altitude_m):
     return US76_EARTH_RADIUS * altitude_m / (US76_EARTH_RADIUS + altitude_m)
 
 
-# =============================================================================================
-# Reference model: numpy
-# =============================================================================================
-
-def _validated_altitudes(altitude_m) -> np.ndarray:
+def validated_altitudes(altitude_m: Any) -> np.ndarray:
     """The altitudes as a float array; ModelError for NaN or values outside the standard."""
     try:
         altitudes = np.asarray(altitude_m, dtype=float)
@@ -331,7 +309,7 @@ def _upper_region_table():
     """Number densities on a 10 m grid 86-1000 km from the standard's diffusion equations.
 
     Returns the grid (m), the kinetic temperature (K), log pressure and log density, and the
-    dict of species number densities (1/m^3). Computed once (about 30 ms) and cached.
+    dict of species number densities (1/m^3). Computed once and cached.
     """
     count = int(round((_Z12 - _Z7) / _HIGH_ALTITUDE_STEP_KM)) + 1
     z_km = np.linspace(_Z7, _Z12, count)
@@ -424,12 +402,12 @@ def _upper_region(altitudes: np.ndarray):
     return temperature, pressure, density, speed_of_sound
 
 
-def upper_number_densities(altitude_m):
+def upper_number_densities(altitude_m: Any) -> dict[str, Any]:
     """Number densities (1/m^3) of N2, O, O2, Ar, He, H at 86-1000 km, as a dict of arrays.
 
     Log-linear interpolation of the cached diffusion-equation solution; H is zero below 150 km.
     """
-    altitudes = _validated_altitudes(altitude_m)
+    altitudes = validated_altitudes(altitude_m)
     if (altitudes < _Z7 * 1000.0).any():
         raise ModelError("us76: number densities are defined from 86 km to 1000 km only")
     z_m, _, _, _, number_density = _upper_region_table()
@@ -444,7 +422,7 @@ def upper_number_densities(altitude_m):
     return result
 
 
-def us76(altitude_m) -> AtmosphereState:
+def us76(altitude_m: Any) -> AtmosphereState:
     """U.S. Standard Atmosphere 1976 at geometric altitude(s) ``altitude_m`` (m).
 
     Valid from -5 km to 1000 km; NaN or values outside raise :class:`ModelError`. Scalar in,
@@ -459,7 +437,7 @@ def us76(altitude_m) -> AtmosphereState:
     - Speed of sound above 86 km is NOT defined by the standard; the value returned is
       sqrt(gamma R* T / M0) with the kinetic temperature, gamma = 1.4 and M0 = 28.9644.
     """
-    altitudes = _validated_altitudes(altitude_m)
+    altitudes = validated_altitudes(altitude_m)
     flat = altitudes.reshape(-1)
     outputs = [np.empty_like(flat) for _ in range(4)]
     lower = flat <= _Z7 * 1000.0
@@ -472,331 +450,13 @@ def us76(altitude_m) -> AtmosphereState:
     return AtmosphereState(*(out.reshape(altitudes.shape) for out in outputs))
 
 
-# =============================================================================================
-# Model classes: CasADi
-# =============================================================================================
-
-@runtime_checkable
-class Atmosphere(Protocol):
-    """What the dynamics need from an atmosphere; all take geometric altitude in metres."""
-
-    def density(self, altitude): ...          # kg/m^3
-
-    def pressure(self, altitude): ...         # Pa
-
-    def speed_of_sound(self, altitude): ...   # m/s
-
-    def temperature(self, altitude): ...      # K
-
-
-_CASADI_TYPES = (ca.SX, ca.MX, ca.DM)
-
-
-def air_properties(atmosphere, altitude):
-    """(density, pressure, speed of sound) of ``atmosphere`` at ``altitude``: what the dynamics
-    need at one point, from the model's own ``air_properties`` when it has one (SmoothUS76
-    evaluates one spline for all three), else from its three methods."""
-    combined = getattr(atmosphere, "air_properties", None)
-    if combined is not None:
-        return combined(altitude)
-    return atmosphere.density(altitude), atmosphere.pressure(altitude), atmosphere.speed_of_sound(altitude)
-
-
-def _apply(expression, altitude):
-    """Evaluate ``expression(h)`` (CasADi ops, elementwise) on any supported altitude type.
-
-    CasADi input passes straight through; a scalar gives a float; a numpy array is evaluated
-    as a DM column and returned as a numpy array of the same shape.
-    """
-    if isinstance(altitude, _CASADI_TYPES):
-        return expression(altitude)
-    values = np.asarray(altitude, dtype=float)
-    if values.ndim == 0:
-        return float(expression(float(values)))
-    result = expression(ca.DM(values.reshape(-1, 1)))
-    return np.asarray(ca.DM(result), dtype=float).reshape(values.shape)
-
-
-# --- SmoothUS76 ------------------------------------------------------------------------------
-
-def _grid_breakpoints() -> np.ndarray:
-    """Geometric altitudes (m) where the fitting grid must have a knot: the kinks of us76()
-    (layer boundaries, 80 km where M/M0 starts, 100 km where the N2 equation changes molar mass)
-    and the ends of the grid-spacing bands."""
+def kink_altitudes() -> np.ndarray:
+    """Geometric altitudes (m) where :func:`us76` has a kink, sorted, with both ends of its range:
+    the layer boundaries below 86 km, 80 km where M/M0 starts, the temperature segments above
+    86 km and 100 km where the eddy term's molar mass changes."""
     layer_tops = np.append(_LAYER_BASE_GEOPOTENTIAL, _TOP_OF_MIXED_REGION_GEOPOTENTIAL)
     geometric_layer_bounds = US76_EARTH_RADIUS * layer_tops / (US76_EARTH_RADIUS - layer_tops)
     geometric_layer_bounds[-1] = 86_000.0     # the standard's rounding of H = 84 852 m
-    upper_bounds = np.array([_Z8, 100.0, _Z9, _Z10, 150.0, 300.0, _Z12]) * 1000.0
+    upper_bounds = np.array([_Z8, _MOLAR_MASS_SWITCH_KM, _Z9, _Z10, _Z12]) * 1000.0
     return np.unique(np.concatenate(([US76_MIN_ALTITUDE], geometric_layer_bounds,
                                      [80_000.0], upper_bounds)))
-
-
-#: Target knot spacing between breakpoints, m, by altitude band: fine where the temperature
-#: profile has kinks (below 150 km), coarse in the smooth thermosphere.
-_GRID_SPACING = ((150_000.0, 250.0), (300_000.0, 1_000.0), (US76_MAX_ALTITUDE, 5_000.0))
-
-
-def smooth_us76_grid() -> np.ndarray:
-    """The geometric altitudes (m) SmoothUS76 is fitted on: -5 km to 1000 km, with a knot on
-    every layer boundary; 250 m spacing to 150 km, 1 km to 300 km, 5 km to 1000 km."""
-    return _smooth_us76_model()["grid"].copy()
-
-
-def _build_grid() -> np.ndarray:
-    breakpoints = _grid_breakpoints()
-    pieces = []
-    for start, stop in zip(breakpoints[:-1], breakpoints[1:]):
-        spacing = next(step for top, step in _GRID_SPACING if stop <= top)
-        intervals = max(1, int(math.ceil((stop - start) / spacing - 1e-9)))
-        pieces.append(np.linspace(start, stop, intervals + 1)[:-1])
-    pieces.append([breakpoints[-1]])
-    return np.concatenate(pieces)
-
-
-#: the quantities SmoothUS76 interpolates, in the order of its one spline's outputs
-_SMOOTH_US76_QUANTITIES = ("log_density", "log_pressure", "temperature", "speed_of_sound")
-
-
-@functools.lru_cache(maxsize=1)
-def _smooth_us76_model():
-    """Build the CasADi functions of SmoothUS76 once (module-level cache): *one* four-output
-    B-spline of all four quantities (``"spline"``, continued beyond the grid by
-    :func:`_continued` with ``"ends"``), and a function per quantity. One spline call per
-    collocation point instead of three (:meth:`SmoothUS76.air_properties`): CasADi
-    differentiates a call direction by direction, so every call costs again in each Jacobian
-    and Hessian evaluation (``benchmarks/solve_times.py``)."""
-    grid = _build_grid()
-    state = us76(grid)
-    fitted = {
-        "log_density": np.log(state.density),
-        "log_pressure": np.log(state.pressure),
-        "temperature": state.temperature,
-        "speed_of_sound": state.speed_of_sound,
-    }
-    # CasADi layout: for each grid point the outputs in a row
-    data = np.column_stack([fitted[name] for name in _SMOOTH_US76_QUANTITIES]).reshape(-1)
-    spline = ca.interpolant("us76_bspline", "bspline", [grid], data)
-    h = ca.SX.sym("altitude")
-    slopes = ca.Function("slopes", [h], [ca.jacobian(spline(h), h)])
-    inside = 1e-6   # m: evaluate the end slopes just inside the grid
-    low, high = grid[0], grid[-1]
-    high_slopes = np.asarray(slopes(high - inside), float).ravel()
-    # Must keep decreasing above 1000 km whatever the end slope of the fit.
-    high_slopes[0] = min(high_slopes[0], -1e-6)
-    ends = {"low": low, "high": high,
-            "low_values": np.asarray(spline(low), float).ravel(),
-            "high_values": np.asarray(spline(high), float).ravel(),
-            "low_slopes": np.asarray(slopes(low + inside), float).ravel(), "high_slopes": high_slopes}
-    expressions = _continued(spline(h), h, ends)
-    functions = {name: ca.Function(f"us76_{name}", [h], [expression])
-                 for name, expression in zip(_SMOOTH_US76_QUANTITIES, expressions)}
-    functions["spline"] = spline
-    functions["ends"] = ends
-    functions["grid"] = grid
-    return functions
-
-
-def _continued(values, h, ends) -> list:
-    """The spline outputs ``values`` at altitude ``h``, continued linearly beyond the grid.
-    casadi's B-spline is zero outside its grid, so continue it with the end values and slopes:
-    C1 at the grid ends, finite and monotone for optimizer iterates beyond them."""
-    low, high = ends["low"], ends["high"]
-    return [ca.if_else(h > high, ends["high_values"][i] + ends["high_slopes"][i] * (h - high),
-                       ca.if_else(h < low, ends["low_values"][i] + ends["low_slopes"][i] * (h - low),
-                                  values[i]))
-            for i in range(len(_SMOOTH_US76_QUANTITIES))]
-
-
-def _call(function: ca.Function, altitude):
-    """Call a scalar CasADi function elementwise on any altitude type (see ``_apply``)."""
-    def elementwise(h):
-        if h.numel() == 1:
-            return function(h)
-        # A function of a scalar maps over the columns of a row argument.
-        row = function(ca.reshape(h, 1, h.numel()))
-        return ca.reshape(row, h.shape[0], h.shape[1])
-    if isinstance(altitude, _CASADI_TYPES):
-        return elementwise(altitude)
-    # _apply hands over a float or a DM column; both become DM.
-    return _apply(lambda h: elementwise(ca.DM(h)), altitude)
-
-
-def _exp(value):
-    """exp() that keeps the type: CasADi, numpy array or float."""
-    if isinstance(value, _CASADI_TYPES):
-        return ca.exp(value)
-    if isinstance(value, np.ndarray):
-        return np.exp(value)
-    return math.exp(value)
-
-
-class SmoothUS76:
-    """C2 approximation of :func:`us76` for the optimizer (cubic B-splines, ``casadi.interpolant``).
-
-    Interpolates log density, log pressure, kinetic temperature and speed of sound of us76() on
-    :func:`smooth_us76_grid` (a knot on every layer boundary). Worst relative error against
-    us76() on a 100 m grid from 0 to 1000 km: density 0.062 % and temperature 0.061 % (both at
-    11.1 km, where the spline rounds the tropopause kink), speed of sound 0.031 % (11.1 km),
-    pressure 0.011 % (100.1 km); the tests hold it to 1 %.
-
-    Outside the grid (-5 km .. 1000 km) each quantity continues linearly from the end value and
-    slope (log density keeps decreasing above 1000 km), so iterates at -10 km or 1500 km stay
-    finite and C1. The splines are built once per process (about 20 ms on top of the us76 table)
-    and shared by all instances.
-    """
-
-    kind = "us76"
-
-    def __init__(self):
-        self._functions = _smooth_us76_model()
-
-    @property
-    def grid(self) -> np.ndarray:
-        """Geometric altitudes (m) the splines interpolate us76() at."""
-        return self._functions["grid"].copy()
-
-    def density(self, altitude):
-        """Mass density, kg/m^3."""
-        return _exp(_call(self._functions["log_density"], altitude))
-
-    def pressure(self, altitude):
-        """Pressure, Pa."""
-        return _exp(_call(self._functions["log_pressure"], altitude))
-
-    def speed_of_sound(self, altitude):
-        """Speed of sound, m/s (above 86 km: from kinetic temperature, gamma = 1.4, M0)."""
-        return _call(self._functions["speed_of_sound"], altitude)
-
-    def air_properties(self, altitude):
-        """(density, pressure, speed of sound) from one spline evaluation (see :func:`air_properties`)."""
-        if not isinstance(altitude, (ca.SX, ca.MX)) or altitude.numel() != 1:
-            return self.density(altitude), self.pressure(altitude), self.speed_of_sound(altitude)
-        values = call_spline(self._functions["spline"], altitude)
-        log_density, log_pressure, _, speed_of_sound = _continued(values, altitude, self._functions["ends"])
-        return ca.exp(log_density), ca.exp(log_pressure), speed_of_sound
-
-    def temperature(self, altitude):
-        """Kinetic temperature, K."""
-        return _call(self._functions["temperature"], altitude)
-
-    def __repr__(self) -> str:
-        return f"SmoothUS76(grid of {self._functions['grid'].size} altitudes, -5 km to 1000 km)"
-
-
-# --- simple models ---------------------------------------------------------------------------
-
-def _isothermal_temperature(speed_of_sound: float) -> float:
-    """Temperature of air (gamma = 1.4, M0) whose speed of sound is ``speed_of_sound``."""
-    return speed_of_sound ** 2 * _M0 / (US76_GAMMA * _R_STAR)
-
-
-def _require(condition: bool, message: str) -> None:
-    if not condition:
-        raise ModelError(message)
-
-
-@dataclass(frozen=True, init=False)
-class ExponentialAtmosphere:
-    """Isothermal exponential atmosphere: rho = rho0 exp(-h/H), p = p0 exp(-h/H).
-
-    Constant speed of sound; the temperature returned is the one consistent with that speed of
-    sound (gamma = 1.4, M0), 288.15 K for the default 340.294 m/s. No altitude limits.
-    """
-
-    sea_level_density: float
-    scale_height: float
-    sea_level_pressure: float = US76_SEA_LEVEL_PRESSURE
-    speed_of_sound_value: float = SEA_LEVEL_SPEED_OF_SOUND
-
-    kind = "exponential"
-
-    def __init__(self, sea_level_density, scale_height, sea_level_pressure=US76_SEA_LEVEL_PRESSURE,
-                 speed_of_sound=SEA_LEVEL_SPEED_OF_SOUND):
-        values = {}
-        for name, value in (("sea_level_density", sea_level_density), ("scale_height", scale_height),
-                            ("sea_level_pressure", sea_level_pressure),
-                            ("speed_of_sound", speed_of_sound)):
-            try:
-                values[name] = float(value)
-            except (TypeError, ValueError) as exc:
-                raise ModelError(
-                    f"exponential atmosphere: {name} must be a number, got {value!r}") from exc
-            _require(math.isfinite(values[name]),
-                     f"exponential atmosphere: {name} must be finite, got {value!r}")
-        _require(values["sea_level_density"] >= 0.0,
-                 "exponential atmosphere: sea_level_density must be >= 0 kg/m^3, "
-                 f"got {sea_level_density!r}")
-        _require(values["scale_height"] > 0.0,
-                 f"exponential atmosphere: scale_height must be > 0 m, got {scale_height!r}")
-        _require(values["sea_level_pressure"] >= 0.0,
-                 "exponential atmosphere: sea_level_pressure must be >= 0 Pa, "
-                 f"got {sea_level_pressure!r}")
-        _require(values["speed_of_sound"] > 0.0,
-                 f"exponential atmosphere: speed_of_sound must be > 0 m/s, got {speed_of_sound!r}")
-        object.__setattr__(self, "sea_level_density", values["sea_level_density"])
-        object.__setattr__(self, "scale_height", values["scale_height"])
-        object.__setattr__(self, "sea_level_pressure", values["sea_level_pressure"])
-        object.__setattr__(self, "speed_of_sound_value", values["speed_of_sound"])
-
-    def density(self, altitude):
-        """rho0 exp(-h/H), kg/m^3."""
-        return _apply(lambda h: self.sea_level_density * ca.exp(-h / self.scale_height), altitude)
-
-    def pressure(self, altitude):
-        """p0 exp(-h/H), Pa."""
-        return _apply(lambda h: self.sea_level_pressure * ca.exp(-h / self.scale_height), altitude)
-
-    def speed_of_sound(self, altitude):
-        """Constant, m/s."""
-        return _apply(lambda h: self.speed_of_sound_value + 0.0 * h, altitude)
-
-    def temperature(self, altitude):
-        """Constant, consistent with the speed of sound, K."""
-        temperature = _isothermal_temperature(self.speed_of_sound_value)
-        return _apply(lambda h: temperature + 0.0 * h, altitude)
-
-
-@dataclass(frozen=True)
-class NoAtmosphere:
-    """Vacuum: zero density and pressure; speed of sound 340.294 m/s and 288.15 K so that a
-    Mach number (and anything divided by the speed of sound) stays finite."""
-
-    kind = "none"
-
-    def density(self, altitude):
-        return _apply(lambda h: 0.0 * h, altitude)
-
-    def pressure(self, altitude):
-        return _apply(lambda h: 0.0 * h, altitude)
-
-    def speed_of_sound(self, altitude):
-        return _apply(lambda h: SEA_LEVEL_SPEED_OF_SOUND + 0.0 * h, altitude)
-
-    def temperature(self, altitude):
-        temperature = _isothermal_temperature(SEA_LEVEL_SPEED_OF_SOUND)
-        return _apply(lambda h: temperature + 0.0 * h, altitude)
-
-
-ATMOSPHERE_KINDS = ("us76", "exponential", "none")
-
-
-def make_atmosphere(kind: str, **params) -> Atmosphere:
-    """An atmosphere model by name: ``"us76"`` (SmoothUS76, no parameters), ``"exponential"``
-    (ExponentialAtmosphere: sea_level_density, scale_height, optional sea_level_pressure,
-    speed_of_sound) or ``"none"`` (NoAtmosphere). ModelError for anything else."""
-    if kind not in ATMOSPHERE_KINDS:
-        raise ModelError(f"atmosphere kind {kind!r} is not one of {', '.join(ATMOSPHERE_KINDS)}")
-    if kind == "exponential":
-        allowed = ("sea_level_density", "scale_height", "sea_level_pressure", "speed_of_sound")
-        unknown = sorted(set(params) - set(allowed))
-        if unknown:
-            raise ModelError(f"exponential atmosphere: unknown parameter(s) {', '.join(unknown)}; "
-                             f"allowed: {', '.join(allowed)}")
-        missing = [name for name in allowed[:2] if name not in params]
-        if missing:
-            raise ModelError(f"exponential atmosphere: missing parameter(s) {', '.join(missing)}")
-        return ExponentialAtmosphere(**params)
-    if params:
-        raise ModelError(
-            f"atmosphere kind {kind!r} takes no parameters, got {', '.join(sorted(params))}")
-    return SmoothUS76() if kind == "us76" else NoAtmosphere()
