@@ -48,8 +48,15 @@ import numpy as np
 
 from .newton_jacobian import forward_difference_jacobian, one_sided_jacobian
 from .newton_law import TrajectoryAborted
-from .newton_program import (DEG, RESIDUALS, UNKNOWNS, NewtonProgram, default_stage1_cutoff_fpa,
-                             reported_residuals, reported_unknowns)
+from .newton_program import (
+    DEG,
+    RESIDUALS,
+    UNKNOWNS,
+    NewtonProgram,
+    default_stage1_cutoff_fpa,
+    reported_residuals,
+    reported_unknowns,
+)
 from .newton_result import NewtonResult, peak_loads, propellant_margin, write_newton_report
 from .newton_start import set_up
 

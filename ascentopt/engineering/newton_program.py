@@ -16,8 +16,15 @@ import numpy as np
 
 from ..mission.targets import TARGET_KINDS
 from ..simulate.forward import FlightModel, simulate
-from .newton_law import (NewtonSteering, ProgramLayout, ProgramSettings, TrajectoryAborted, flight_path_angle,
-                         injection_target, merge_flight)
+from .newton_law import (
+    NewtonSteering,
+    ProgramLayout,
+    ProgramSettings,
+    TrajectoryAborted,
+    flight_path_angle,
+    injection_target,
+    merge_flight,
+)
 
 if TYPE_CHECKING:
     from ..mission.problem import MissionProblem

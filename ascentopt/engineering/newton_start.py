@@ -10,14 +10,21 @@ from __future__ import annotations
 
 import math
 from dataclasses import replace
+
 import numpy as np
 
 from ..orbit import launch_azimuth, launch_azimuth_rotating
 from ..simulate.forward import simulate
-from .newton_law import (ProgramLayout, ProgramSettings, TrajectoryAborted, VerticalLaw, flight_path_angle,
-                         injection_target, time_to_apogee)
-from .newton_program import (DEG, UNKNOWNS, NewtonProgram, default_stage1_cutoff_fpa,
-                             targets_perigee_direction)
+from .newton_law import (
+    ProgramLayout,
+    ProgramSettings,
+    TrajectoryAborted,
+    VerticalLaw,
+    flight_path_angle,
+    injection_target,
+    time_to_apogee,
+)
+from .newton_program import DEG, UNKNOWNS, NewtonProgram, default_stage1_cutoff_fpa, targets_perigee_direction
 
 __all__ = ["DENSE_ATMOSPHERE_Q", "TURN_DECAY", "TURN_END_MACH", "set_up"]
 

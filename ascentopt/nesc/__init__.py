@@ -22,8 +22,14 @@ published history reveals (see :class:`~.bodies.TwoStageRocket` and ascentopt/da
 from .atmospheres import ATMOSPHERES, TOOLS_SEA_LEVEL_DENSITY, TabulatedUS76, tool_atmosphere
 from .bodies import CIRCULAR_REFERENCE_AREA, CONVENTIONS, STAGE_1_COAST
 from .cases import CASES, NESC_EARTH, SCENARIOS, Scenario, run_case
-from .compare import (FINAL_VALUE_LIMIT, QUANTITIES, CaseComparison, FinalValueCheck,
-                      QuantityComparison, format_comparison)
+from .compare import (
+                      FINAL_VALUE_LIMIT,
+                      QUANTITIES,
+                      CaseComparison,
+                      FinalValueCheck,
+                      QuantityComparison,
+                      format_comparison,
+)
 from .reference import SOURCE, default_data_dir, load_reference
 
 __all__ = [

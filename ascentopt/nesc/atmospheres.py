@@ -12,7 +12,7 @@ Linear interpolation of a near-exponential over-estimates it between the nodes b
 from __future__ import annotations
 
 import math
-from functools import lru_cache
+from functools import cache
 from typing import Any
 
 import numpy as np
@@ -20,8 +20,13 @@ from numpy.typing import ArrayLike
 
 from ..errors import ModelError
 from ..models.atmosphere.base import CASADI_TYPES
-from ..models.atmosphere.standard import (US76_MAX_ALTITUDE, US76_MIN_ALTITUDE, AtmosphereState,
-                                          us76, validated_altitudes)
+from ..models.atmosphere.standard import (
+    US76_MAX_ALTITUDE,
+    US76_MIN_ALTITUDE,
+    AtmosphereState,
+    us76,
+    validated_altitudes,
+)
 from . import us_units
 
 __all__ = ["ATMOSPHERES", "TOOLS_SEA_LEVEL_DENSITY", "TabulatedUS76", "US76_SEA_LEVEL_DENSITY",
@@ -183,7 +188,7 @@ ATMOSPHERES = ("us76", "sim_01", "sim_02")
 TOOLS_SEA_LEVEL_DENSITY = 0.0023769 * us_units.SLUG / us_units.FOOT ** 3
 
 
-@lru_cache(maxsize=None)
+@cache
 def tool_atmosphere(tool: str) -> TabulatedUS76:
     """The air-density table of NASA tool ``tool`` ("sim_01" or "sim_02") of NASA/TM-2015-218675.
 

@@ -9,10 +9,11 @@ shared models (:mod:`ascentopt.models.aero`, the air-relative velocity of the Ea
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 from functools import lru_cache
 from pathlib import Path
-from typing import TYPE_CHECKING, Callable
+from typing import TYPE_CHECKING
 
 import casadi as ca
 import numpy as np

@@ -13,9 +13,9 @@ What is flown (SI inside; the report's US units are converted in :mod:`.us_units
 from __future__ import annotations
 
 import time
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Callable
 
 import numpy as np
 

@@ -41,9 +41,9 @@ import operator
 import re
 import xml.etree.ElementTree as ElementTree
 from bisect import bisect_right
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Callable, Mapping
 
 from ..errors import ModelError
 
@@ -165,7 +165,7 @@ def _compile_math(element, references: set[str]) -> Expression:
     """Closure evaluating one MathML content element; collects the ``ci`` names it reads."""
     tag = _local(element.tag)
     if tag == "math":
-        content = [child for child in element]
+        content = list(element)
         if len(content) != 1:
             raise DmlError("a <math> element must hold exactly one expression")
         return _compile_math(content[0], references)
@@ -206,10 +206,10 @@ def _compile_piecewise(element, references: set[str]) -> Expression:
     for child in element:
         kind = _local(child.tag)
         if kind == "piece":
-            value, condition = [c for c in child]
+            value, condition = list(child)
             pieces.append((_compile_math(value, references), _compile_math(condition, references)))
         elif kind == "otherwise":
-            otherwise = _compile_math([c for c in child][0], references)
+            otherwise = _compile_math(child[0], references)
         else:
             raise DmlError(f"unexpected <{kind}> inside <piecewise>")
 
@@ -224,7 +224,7 @@ def _compile_piecewise(element, references: set[str]) -> Expression:
 
 
 def _compile_apply(element, references: set[str]) -> Expression:
-    children = [child for child in element]
+    children = list(element)
     if not children:
         raise DmlError("empty <apply>")
     head, arguments = children[0], children[1:]
@@ -245,10 +245,10 @@ def _compile_apply(element, references: set[str]) -> Expression:
     operands = [_compile_math(a, references) for a in arguments
                 if _local(a.tag) not in ("degree", "logbase")]
     if name == "root" and "degree" in qualifiers:
-        degree = _compile_math([c for c in qualifiers["degree"]][0], references)
+        degree = _compile_math(qualifiers["degree"][0], references)
         return lambda env: operands[0](env) ** (1.0 / degree(env))
     if name == "log" and "logbase" in qualifiers:
-        base = _compile_math([c for c in qualifiers["logbase"]][0], references)
+        base = _compile_math(qualifiers["logbase"][0], references)
         return lambda env: math.log(operands[0](env), base(env))
     return lambda env: function(*(operand(env) for operand in operands))
 
@@ -335,12 +335,12 @@ class DmlModel:
 
     # -- construction -------------------------------------------------------------------------
     @classmethod
-    def from_file(cls, path) -> "DmlModel":
+    def from_file(cls, path) -> DmlModel:
         path = Path(path)
         return cls.from_string(path.read_text(encoding="utf-8"), source=str(path))
 
     @classmethod
-    def from_string(cls, text: str, source: str = "<string>") -> "DmlModel":
+    def from_string(cls, text: str, source: str = "<string>") -> DmlModel:
         try:
             root = ElementTree.fromstring(text.encode("utf-8"))
         except ElementTree.ParseError as exc:

@@ -6,8 +6,9 @@ DOP853 at tight tolerances and sampled at the reference's own time stamps.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from pathlib import Path
-from typing import TYPE_CHECKING, Callable
+from typing import TYPE_CHECKING
 
 import casadi as ca
 import numpy as np

@@ -18,8 +18,15 @@ from ...errors import ModelError
 from .base import Atmosphere, air_properties
 from .simple import ExponentialAtmosphere, NoAtmosphere
 from .smooth import SmoothUS76, smooth_us76_grid
-from .standard import (US76_MAX_ALTITUDE, US76_MIN_ALTITUDE, US76_SEA_LEVEL_PRESSURE, AtmosphereState,
-                       geometric_to_geopotential, upper_number_densities, us76)
+from .standard import (
+    US76_MAX_ALTITUDE,
+    US76_MIN_ALTITUDE,
+    US76_SEA_LEVEL_PRESSURE,
+    AtmosphereState,
+    geometric_to_geopotential,
+    upper_number_densities,
+    us76,
+)
 
 __all__ = [
     "ATMOSPHERE_KINDS",

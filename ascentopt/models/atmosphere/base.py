@@ -8,7 +8,8 @@ arrays of the same shape, CasADi types give CasADi expressions.
 
 from __future__ import annotations
 
-from typing import Any, Callable, Protocol, runtime_checkable
+from collections.abc import Callable
+from typing import Any, Protocol, runtime_checkable
 
 import casadi as ca
 import numpy as np

@@ -8,6 +8,7 @@ the forward simulators and the 6-DOF see one differentiable atmosphere.
 from __future__ import annotations
 
 import functools
+import itertools
 import math
 from typing import Any
 
@@ -41,9 +42,9 @@ def smooth_us76_grid() -> np.ndarray:
 def _build_grid() -> np.ndarray:
     breakpoints = _grid_breakpoints()
     pieces = []
-    for start, stop in zip(breakpoints[:-1], breakpoints[1:]):
+    for start, stop in itertools.pairwise(breakpoints):
         spacing = next(step for top, step in _GRID_SPACING if stop <= top)
-        intervals = max(1, int(math.ceil((stop - start) / spacing - 1e-9)))
+        intervals = max(1, math.ceil((stop - start) / spacing - 1e-9))
         pieces.append(np.linspace(start, stop, intervals + 1)[:-1])
     pieces.append([breakpoints[-1]])
     return np.concatenate(pieces)

@@ -311,7 +311,7 @@ def _upper_region_table():
     Returns the grid (m), the kinetic temperature (K), log pressure and log density, and the
     dict of species number densities (1/m^3). Computed once and cached.
     """
-    count = int(round((_Z12 - _Z7) / _HIGH_ALTITUDE_STEP_KM)) + 1
+    count = round((_Z12 - _Z7) / _HIGH_ALTITUDE_STEP_KM) + 1
     z_km = np.linspace(_Z7, _Z12, count)
     z_m = z_km * 1000.0
     temperature, slope_per_km = _upper_temperature(z_km)
