@@ -68,7 +68,7 @@ def default_stage1_cutoff_fpa(problem: MissionProblem) -> float:
 
     ``theta_1k* = 4 + 1350 / t_1k`` deg (t_1k the stage-1 cut-off time in s), within [5, 35] deg:
     an empirical fit near the optimal ascents' values for the thesis vehicles and Delta III; set
-    it for other vehicles.
+    it for other vehicles (docs/design-notes.md#newton-design).
     """
     cutoff = ProgramLayout.for_problem(problem).stage1_cutoff
     return min(max(4.0 + 1350.0 / cutoff, 5.0), 35.0)

@@ -201,8 +201,8 @@ def tool_atmosphere(tool: str) -> TabulatedUS76:
     standard's Table I prints it), interpolated linearly in geometric altitude between nodes
     every 1 km (sim_01), or at 0 and 1 km and then every 500 m (sim_02: no node at 500 m). Both
     tables are extended over the standard's range; only 0-3.3 km and 5.0-9.1 km are confirmed by
-    the data. The evidence (residuals of each fit) is in ascentopt/data/nesc/README.md and
-    tests/regression/test_nesc.py.
+    the data. The evidence (residuals of each fit): docs/design-notes.md#nasa-tools-atmosphere,
+    ascentopt/data/nesc/README.md and tests/regression/test_nesc.py.
     """
     if tool == "sim_01":
         nodes = us76_table_nodes(1_000.0)

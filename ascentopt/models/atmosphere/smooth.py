@@ -137,6 +137,7 @@ class SmoothUS76:
     Outside the grid (-5 km .. 1000 km) each quantity continues linearly from the end value and
     slope (log density keeps decreasing above 1000 km), so optimizer iterates beyond it stay
     finite and C1. The splines are built once per process and shared by all instances.
+    Error figures: docs/design-notes.md#smooth-us76.
     """
 
     kind = "us76"
