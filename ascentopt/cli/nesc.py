@@ -59,7 +59,7 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
                              "NASA tool used: five-figure density ratios every 1 km (sim_01) or "
                              "every 500 m (sim_02), interpolated linearly")
     parser.add_argument("--data-dir", default=None,
-                        help="folder with the copied check-case data (default: the package data ascentopt/data/nesc, or "
-                             "$ASCENTOPT_NESC_DATA)")
+                        help="folder with the copied check-case data (default: the package data "
+                             "ascentopt/data/nesc, or $ASCENTOPT_NESC_DATA)")
     parser.set_defaults(func=_cmd_nesc)
     return parser

@@ -26,7 +26,6 @@ Why these defaults: docs/design-notes.md#closed-loop-flight.
 
 from __future__ import annotations
 
-import json
 import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
@@ -35,6 +34,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from ..jsonio import write_json
 from ..results import Insertion
 from ..simulate.forward import Flight, FlightModel, simulate
 from .closed_loop_law import (
@@ -335,7 +335,7 @@ def write_closed_loop_report(result: ClosedLoopResult, out_dir: str | Path) -> l
     data["delta_v_budget"] = {frame: delta_v_budget(result.flight, frame=frame).to_dict()
                               for frame in ("inertial", "earth-relative")}
     json_path = out / "closed_loop.json"
-    json_path.write_text(json.dumps(_finite(data), indent=2, default=_json_default, allow_nan=False))
+    write_json(json_path, data)       # an infinite turn time (no pitch-over) is written as null
     from ..plotting import save_figure
     png_path = save_figure(closed_loop_figure(result), out / "closed_loop.png", dpi=90)
     return [json_path, png_path]
@@ -371,21 +371,3 @@ def closed_loop_figure(result: ClosedLoopResult) -> Figure:
     fig.tight_layout()
     return fig
 
-
-def _finite(value: Any) -> Any:
-    """Non-finite floats (an infinite turn time: no pitch-over) as None, so the JSON is strict."""
-    if isinstance(value, float) and not math.isfinite(value):
-        return None
-    if isinstance(value, dict):
-        return {k: _finite(v) for k, v in value.items()}
-    if isinstance(value, (list, tuple)):
-        return [_finite(v) for v in value]
-    return value
-
-
-def _json_default(value: Any) -> Any:
-    if isinstance(value, (np.floating, np.integer)):
-        return value.item()
-    if isinstance(value, np.ndarray):
-        return value.tolist()
-    raise TypeError(f"not JSON serialisable: {type(value).__name__}")

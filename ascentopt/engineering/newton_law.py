@@ -30,10 +30,10 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
+from ..errors import ProblemError
 from ..frames import enu_matrix, pitch_yaw_from_body_axis
 from ..orbit import OrbitalElements, state_from_elements
 from ..results import PhaseResult
-from ..errors import ProblemError
 
 __all__ = [
     "alpha_program", "body_axis_from_elevation_azimuth", "launch_frame_attitude",
@@ -129,7 +129,7 @@ class ProgramLayout:
     split_phase: int | None = None
 
     @classmethod
-    def for_problem(cls, problem) -> "ProgramLayout":
+    def for_problem(cls, problem) -> ProgramLayout:
         phases = problem.phases
         stage_names = {s.name for s in problem.vehicle.stages}
         last1 = next((k for k, p in enumerate(phases) if any(n in stage_names for n in p.jettison)), None)
@@ -146,7 +146,7 @@ class ProgramLayout:
         burns = [k for k in upper if not phases[k].is_coast]
         free_coasts = [k for k in upper if phases[k].is_coast and not phases[k].fixed]
         coast = free_coasts[-1] if free_coasts else None
-        rate_keys: dict = {k: None for k in upper}
+        rate_keys: dict = dict.fromkeys(upper)
         if coast is not None and any(k < coast for k in burns):
             for k in burns:
                 rate_keys[k] = "rate_1" if k < coast else "final_rate"

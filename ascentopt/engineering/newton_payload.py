@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import math
 import time
+from dataclasses import replace
 
 from .newton import NewtonResult, design_newton, propellant_margin
 
@@ -40,17 +41,17 @@ def design_newton_max_payload(problem, **options) -> NewtonResult:
                                stage1_cutoff_fpa_deg=options.get("stage1_cutoff_fpa_deg", fpa),
                                **{k: v for k, v in options.items() if k != "stage1_cutoff_fpa_deg"})
         margin = propellant_margin(problem, result.flight) if result.flight is not None else None
-        result.propellant_margin_kg = margin
+        result = replace(result, propellant_margin_kg=margin)
         search.append({"payload_kg": payload, "converged": result.converged, "propellant_margin_kg": margin})
         return result
 
     def finish(result: NewtonResult) -> NewtonResult:
-        result.payload_search = search
-        result.run_seconds = time.perf_counter() - started
+        message = result.message
         if result.converged:
-            result.message += (f"; payload capability of this program {result.payload_kg:.2f} kg "
-                               f"(propellant margin {result.propellant_margin_kg:.3f} kg, {len(search)} designs)")
-        return result
+            message += (f"; payload capability of this program {result.payload_kg:.2f} kg "
+                        f"(propellant margin {result.propellant_margin_kg:.3f} kg, {len(search)} designs)")
+        return replace(result, payload_search=search, run_seconds=time.perf_counter() - started,
+                       message=message)
 
     best = design(problem.vehicle.payload_mass, None)
     if not best.converged:

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import json
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -10,6 +9,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from ..constants import G0
+from ..jsonio import write_json
 from .newton_program import DEG, UNKNOWNS
 
 if TYPE_CHECKING:
@@ -90,7 +90,7 @@ def write_newton_report(result: NewtonResult, out_dir: Path | str) -> list[Path]
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     path = out / "newton.json"
-    path.write_text(json.dumps(result.to_dict(), indent=2))
+    write_json(path, result.to_dict())
     paths = [path]
     if result.flight is not None and result.flight.phases:
         from ..plotting import save_figure, trajectory_figure
