@@ -116,14 +116,11 @@ def refinement_comparison() -> None:
     print(f"\nmesh refinement: an interval in n pieces counted n^order times more accurate, at most "
           f"'pieces' per round (fastest of {REPEAT})")
     print(f"{'mission':<22}{'order':>6}{'pieces':>7}{'rounds':>7}{'nodes':>7}{'iter':>6}{'total s':>9}  objective")
-    default = (refinement.ASSUMED_ORDER, refinement.MAX_PIECES)
+    default = (refinement.DEFAULT_RULE.assumed_order, refinement.DEFAULT_RULE.max_pieces)
     for name in ("thesis_300km", "thesis_400km", "thesis_fraction_085"):
         for order, pieces in (default, (2, 4), (4, 2), (2, 2)):
-            refinement.ASSUMED_ORDER, refinement.MAX_PIECES = order, pieces
-            try:
-                _, r, _, total, _ = timed_solve(ROOT / "problems" / f"{name}.toml")
-            finally:
-                refinement.ASSUMED_ORDER, refinement.MAX_PIECES = default
+            rule = refinement.RefinementRule(assumed_order=order, max_pieces=pieces)
+            _, r, _, total, _ = timed_solve(ROOT / "problems" / f"{name}.toml", refinement=rule)
             rounds = sum(isinstance(h["round"], int) for h in r.mesh_history)
             mark = " (default)" if (order, pieces) == default else ""
             print(f"{name:<22}{order:>6}{pieces:>7}{rounds:>7}{r.nodes:>7}{r.iterations:>6}{total:>9.3f}  "

@@ -26,6 +26,7 @@ Why these rules and constants: docs/design-notes.md#mesh-refinement.
 from __future__ import annotations
 
 import heapq
+from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -39,34 +40,42 @@ if TYPE_CHECKING:
 #: a mesh interval: (phase index, interval index)
 Interval = tuple[int, int]
 
-#: a miss up to this many times the tolerances is closed in one round by the prediction; a
-#: larger one is approached by halving the worst intervals
-PREDICTED_MISS_LIMIT = 8.0
-#: the refined mesh must bring the predicted global errors below this share of the tolerances
-TARGET_SHARE = 0.5
-#: an interval split in n pieces is counted as n^ASSUMED_ORDER times more accurate
-ASSUMED_ORDER = 3
-#: most pieces an interval is split into in one round
-MAX_PIECES = 3
-#: most intervals after a round, per interval before it
-MAX_GROWTH = 2.0
-#: halving: the intervals whose local position error is within this factor of the worst ...
-WORST_SHARE = 0.25
-#: ... or above this share of the mesh tolerance
-TOLERANCE_SHARE = 0.02
+@dataclass(frozen=True)
+class RefinementRule:
+    """The constants of the two rules (defaults: docs/design-notes.md#mesh-refinement); passed to
+    :func:`ascentopt.solve` as ``refinement=`` to compare alternatives (benchmarks/solve_times.py)."""
+
+    #: a miss up to this many times the tolerances is closed in one round by the prediction; a
+    #: larger one is approached by halving the worst intervals
+    predicted_miss_limit: float = 8.0
+    #: the refined mesh must bring the predicted global errors below this share of the tolerances
+    target_share: float = 0.5
+    #: an interval split in n pieces is counted as n^assumed_order times more accurate
+    assumed_order: float = 3
+    #: most pieces an interval is split into in one round
+    max_pieces: int = 3
+    #: most intervals after a round, per interval before it
+    max_growth: float = 2.0
+    #: halving: the intervals whose local position error is within this factor of the worst ...
+    worst_share: float = 0.25
+    #: ... or above this share of the mesh tolerance
+    tolerance_share: float = 0.02
+
+
+DEFAULT_RULE = RefinementRule()
 
 
 def refine_meshes(meshes: list[Mesh], errors: list[IntervalErrors], accuracy: dict[str, float],
-                  settings: SolverSettings) -> list[Mesh]:
+                  settings: SolverSettings, rule: RefinementRule = DEFAULT_RULE) -> list[Mesh]:
     """The phases' meshes with the intervals that make most of the global miss ``accuracy``
     (:func:`ascentopt.optimal.reintegrate.global_errors`) split; ``errors`` their local errors,
     ``settings`` the mission's ``[solver]`` (tolerances)."""
     measured = (accuracy["max_position_error_m"] / settings.mesh_tolerance,
                 accuracy["insertion_velocity_error_m_s"] / settings.mesh_velocity_tolerance)
-    if max(measured) > PREDICTED_MISS_LIMIT:
-        pieces = _halve_the_worst(errors, settings.mesh_tolerance)
+    if max(measured) > rule.predicted_miss_limit:
+        pieces = _halve_the_worst(errors, settings.mesh_tolerance, rule)
     else:
-        pieces = _predicted_pieces(_shares(errors, measured, settings))
+        pieces = _predicted_pieces(_shares(errors, measured, settings), rule)
     return [mesh.subdivide([pieces[(p, k)] for k in range(mesh.intervals)])
             if any(pieces[(p, k)] > 1 for k in range(mesh.intervals)) else mesh
             for p, mesh in enumerate(meshes)]
@@ -84,35 +93,35 @@ def _shares(errors: list[IntervalErrors], measured: tuple[float, float],
             for p, e in enumerate(errors) for k in range(e.position.size)}
 
 
-def _predicted_pieces(shares: dict[Interval, np.ndarray]) -> dict[Interval, int]:
+def _predicted_pieces(shares: dict[Interval, np.ndarray], rule: RefinementRule) -> dict[Interval, int]:
     """Pieces per interval, one at a time to the interval whose share is now largest, until the
-    predicted miss is below TARGET_SHARE (or the round's growth is used up)."""
+    predicted miss is below the rule's target share (or the round's growth is used up)."""
     pieces = dict.fromkeys(shares, 1)
     predicted = sum(shares.values(), np.zeros(2))
 
     def now(interval: Interval) -> np.ndarray:
-        return shares[interval] / pieces[interval] ** ASSUMED_ORDER
+        return shares[interval] / pieces[interval] ** rule.assumed_order
 
     # largest current share first; the heap holds (-share, interval) and is refreshed on each split
     heap = [(-float(max(share)), interval) for interval, share in shares.items() if max(share) > 0.0]
     heapq.heapify(heap)
-    budget = int(MAX_GROWTH * len(shares)) - len(shares)        # intervals a round may add
-    while heap and max(predicted) > TARGET_SHARE and budget > 0:
+    budget = int(rule.max_growth * len(shares)) - len(shares)        # intervals a round may add
+    while heap and max(predicted) > rule.target_share and budget > 0:
         _, interval = heapq.heappop(heap)
         budget -= 1
         before = now(interval)
         pieces[interval] += 1
         predicted = predicted - before + now(interval)
-        if pieces[interval] < MAX_PIECES:
+        if pieces[interval] < rule.max_pieces:
             heapq.heappush(heap, (-float(max(now(interval))), interval))
     return pieces
 
 
-def _halve_the_worst(errors: list[IntervalErrors], tolerance: float) -> dict[Interval, int]:
-    """Two pieces for every interval whose local position error is within WORST_SHARE of the
-    worst of the ascent or above TOLERANCE_SHARE of the mesh tolerance ``tolerance`` (m)."""
+def _halve_the_worst(errors: list[IntervalErrors], tolerance: float, rule: RefinementRule) -> dict[Interval, int]:
+    """Two pieces for every interval whose local position error is within the rule's worst share of
+    the worst of the ascent or above its tolerance share of the mesh tolerance ``tolerance`` (m)."""
     worst = max(float(e.position.max()) for e in errors if e.position.size)
-    threshold = min(WORST_SHARE * worst, TOLERANCE_SHARE * tolerance)
+    threshold = min(rule.worst_share * worst, rule.tolerance_share * tolerance)
     return {(p, k): 2 if error > 0.0 and error >= threshold else 1
             for p, e in enumerate(errors) for k, error in enumerate(e.position)}
 

@@ -41,7 +41,7 @@ from .ipopt import (
 from .multipliers import duals_of, transfer_multipliers
 from .nlp import build_nlp
 from .point import point_function, point_settings
-from .refinement import refine_meshes
+from .refinement import DEFAULT_RULE, RefinementRule, refine_meshes
 from .reintegrate import PhaseModel, global_errors, local_errors
 from .scaling import CanonicalUnits
 
@@ -73,7 +73,7 @@ def solve(problem: MissionProblem, *, transcription: str | None = None, interval
           guess: TrajectoryGuess | None = None, refine: bool = True, verbose: bool = False,
           degree: int | None = None, symbolic: str = "MX", meshes: list[Mesh] | None = None,
           sensitivities: bool = False, ipopt: IpoptOptions | None = None,
-          structured_derivatives: bool = True) -> AscentResult:
+          structured_derivatives: bool = True, refinement: RefinementRule = DEFAULT_RULE) -> AscentResult:
     """Optimal ascent of ``problem``.
 
     ``transcription`` ("hermite-simpson" | "radau"), ``intervals`` per phase and the Radau
@@ -91,6 +91,7 @@ def solve(problem: MissionProblem, *, transcription: str | None = None, interval
     ``ipopt``: extra Ipopt options for every round (:class:`ascentopt.optimal.ipopt.IpoptOptions`).
     ``structured_derivatives``: the NLP's derivatives assembled from per-point pieces
     (:mod:`ascentopt.optimal.derivatives`); False uses CasADi's AD of the whole graph (to compare).
+    ``refinement``: the constants of the mesh-refinement rules (:class:`~.refinement.RefinementRule`).
 
     A free launch azimuth with ``yaw_steering = false`` is solved as a planar ascent at the azimuth
     that reaches the target inclination (:mod:`ascentopt.optimal.azimuth`; ``launch_azimuth`` of
@@ -100,7 +101,7 @@ def solve(problem: MissionProblem, *, transcription: str | None = None, interval
         return solve_planar_for_inclination(
             problem, solve, guess=guess, transcription=transcription, intervals=intervals, refine=refine,
             verbose=verbose, degree=degree, symbolic=symbolic, meshes=meshes, sensitivities=sensitivities,
-            ipopt=ipopt, structured_derivatives=structured_derivatives)
+            ipopt=ipopt, structured_derivatives=structured_derivatives, refinement=refinement)
     settings = problem.solver
     scheme = make_transcription(transcription or settings.transcription, degree or settings.radau_degree)
     t_build = time.perf_counter()
@@ -114,7 +115,7 @@ def solve(problem: MissionProblem, *, transcription: str | None = None, interval
     meshes = list(meshes)
     progress = _Progress(build_seconds=time.perf_counter() - t_build)
     context = _Context(dynamics, scheme, units, launch_state, symbolic, verbose, sensitivities,
-                       ipopt, structured_derivatives)
+                       ipopt, structured_derivatives, refinement)
     if guess is None:
         guess = default_guess(problem, launch_state, frame)
     warm = _warm_up(problem, context, meshes, guess, progress) if not guess.converged else None
@@ -142,6 +143,7 @@ class _Context:
     sensitivities: bool
     ipopt: IpoptOptions | None
     structured_derivatives: bool
+    refinement: RefinementRule
 
 
 @dataclass
@@ -230,7 +232,7 @@ def _refinement_rounds(problem: MissionProblem, context: _Context, meshes, guess
         if _accurate(accuracy, settings) or round_ == refinements:
             break
         refined = refine_meshes(meshes, local_errors(scheme, current.phases, current.models), accuracy,
-                                settings)
+                                settings, context.refinement)
         if refined == meshes:       # no interval's error would shrink by splitting it
             break
         meshes = refined

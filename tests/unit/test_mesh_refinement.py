@@ -7,7 +7,7 @@ from types import SimpleNamespace
 
 import numpy as np
 
-from ascentopt.optimal.refinement import MAX_PIECES, refine_meshes
+from ascentopt.optimal.refinement import DEFAULT_RULE, refine_meshes
 from ascentopt.optimal.reintegrate import IntervalErrors
 from ascentopt.transcription.base import Mesh
 
@@ -61,7 +61,7 @@ def test_a_dominant_interval_gets_up_to_three_pieces():
     errors = IntervalErrors(position=np.array([0.0, 60.0, 0.0]), velocity=np.zeros(3),
                             end_times=np.array([100.0, 200.0, 300.0]))
     (refined,) = refine_meshes([mesh], [errors], accuracy(60.0, 0.0), SETTINGS)
-    assert pieces(mesh, refined) == [1, MAX_PIECES, 1]
+    assert pieces(mesh, refined) == [1, DEFAULT_RULE.max_pieces, 1]
 
 
 def test_local_errors_are_scaled_to_the_measured_miss():
