@@ -12,6 +12,8 @@ from .errors import ModelError, ProblemError
 from .mission.problem import MissionProblem
 from .mission.summary import summarize
 from .models.atmosphere import us76
+from .optimal.ipopt import IpoptOptions
+from .optimal.refinement import RefinementRule
 from .optimal.solve import solve
 from .results import AscentResult
 
@@ -19,9 +21,11 @@ __version__ = "0.1.0"
 
 __all__ = [
     "AscentResult",
+    "IpoptOptions",
     "MissionProblem",
     "ModelError",
     "ProblemError",
+    "RefinementRule",
     "solve",
     "summarize",
     "us76",
