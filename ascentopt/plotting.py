@@ -23,9 +23,12 @@ def new_figure(nrows: int = 1, ncols: int = 1, *, figsize=None, layout=None, **s
 
 
 def save_figure(fig: Figure, path, dpi: int = 90) -> Path:
-    """Write ``fig`` to ``path`` (the format from the suffix, PNG for ``.png``); return the path."""
+    """Write ``fig`` to ``path`` (the format from the suffix, PNG for ``.png``) through a temporary
+    name and a rename (:func:`ascentopt.outputs.replacing`); return the path."""
+    from .outputs import replacing
     path = Path(path)
-    fig.savefig(path, dpi=dpi)
+    with replacing(path) as temporary:
+        fig.savefig(temporary, dpi=dpi, format=path.suffix.lstrip(".") or None)
     return path
 
 #: default panels of :func:`trajectory_figure`: (series name, factor, axis label)

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from ..engineering.warm_start import WARM_STARTS, warm_start_guess
 from ..transcription import TRANSCRIPTIONS
-from ._args import load_problem, positive_int
+from ._args import load_problem, positive_int, with_output_folder
 
 
 def _cmd_check(args) -> int:
@@ -87,14 +87,14 @@ def add_parsers(sub) -> None:
     solve.add_argument("--warm-start", choices=WARM_STARTS, default="default",
                        help="initial guess: the interpolated default, or a forward flight of the Newton "
                             "iterative design or the thesis's closed-loop law")
-    solve.set_defaults(func=_cmd_solve)
+    solve.set_defaults(func=with_output_folder(_cmd_solve))
     newton = sub.add_parser("newton", help="Newton iterative design of a pitch/azimuth program (Chen)")
     newton.add_argument("problem", help="mission file (TOML)")
     newton.add_argument("--out", help="directory for newton.json and its plot")
     newton.add_argument("--max-payload", action="store_true",
                         help="design for the largest payload the program carries (propellant used "
                              "down to the last burn's reserve); default: the mission's payload")
-    newton.set_defaults(func=_cmd_newton)
+    newton.set_defaults(func=with_output_folder(_cmd_newton))
     closed = sub.add_parser("closed-loop", help="fly the thesis's gravity-turn + altitude-feedback law (Hsiao)")
     closed.add_argument("problem", help="mission file (TOML)")
     closed.add_argument("--out", help="directory for closed_loop.json and its plot")
@@ -103,8 +103,8 @@ def add_parsers(sub) -> None:
                         help="error added to the predicted pitch-over time, s")
     closed.add_argument("--ignition-time-error", type=float, default=0.0, metavar="S",
                         help="error added to the stage-3 ignition time, s")
-    closed.set_defaults(func=_cmd_closed_loop)
+    closed.set_defaults(func=with_output_folder(_cmd_closed_loop))
     comp = sub.add_parser("compare", help="optimal ascent versus the Newton program and the thesis's law")
     comp.add_argument("problem", help="mission file (TOML)")
     comp.add_argument("--out", required=True, help="directory for compare.md, compare.json and compare.png")
-    comp.set_defaults(func=_cmd_compare)
+    comp.set_defaults(func=with_output_folder(_cmd_compare))

@@ -12,7 +12,7 @@ from __future__ import annotations
 import argparse
 import sys
 
-from ._args import integer_at_least, load_problem
+from ._args import integer_at_least, load_problem, with_output_folder
 
 
 def _numbers(text: str) -> list[float]:
@@ -129,7 +129,7 @@ def add_parsers(subparsers) -> argparse.ArgumentParser:
                             "the thesis's 15,20,25,30,35 %%)")
     split.add_argument("--no-search", action="store_true", help="only the grid, no Brent search")
     split.add_argument("--xatol", type=float, default=5e-4, help="share tolerance of the search (default 5e-4)")
-    split.set_defaults(func=_cmd_split)
+    split.set_defaults(func=with_output_folder(_cmd_split))
 
     fractions = common("fractions", "propellant fraction and Isp: thesis Table 5.2 and section 5.3.2 fixes",
                        "Table 5.2's vehicles (fractions 0.85 / 0.80 / 0.75) and the 0.75 vehicle's stage-3 fixes "
@@ -145,7 +145,7 @@ def add_parsers(subparsers) -> argparse.ArgumentParser:
     fractions.add_argument("--no-law", action="store_true", help="skip the thesis's closed-loop law")
     fractions.add_argument("--no-max-payload", action="store_true", help="skip the largest-payload solves")
     fractions.add_argument("--no-critical", action="store_true", help="skip the critical-value searches")
-    fractions.set_defaults(func=_cmd_fractions)
+    fractions.set_defaults(func=with_output_folder(_cmd_fractions))
 
     pmap = common("payload-map", "largest payload versus circular orbit altitude and inclination",
                   "Largest payload over a grid of circular orbits with a free launch azimuth, each point "
@@ -159,7 +159,7 @@ def add_parsers(subparsers) -> argparse.ArgumentParser:
                       help="run on the Dask cluster of this scheduler (e.g. tcp://host:8786) instead")
     pmap.add_argument("--retry-failed", action="store_true", help="solve again the points that failed before")
     pmap.add_argument("--no-progress", action="store_true", help="no progress bar")
-    pmap.set_defaults(func=_cmd_payload_map)
+    pmap.set_defaults(func=with_output_folder(_cmd_payload_map))
 
     sens = common("sensitivities", "d(payload)/d(dry mass, Isp, thrust) from the NLP's multipliers",
                   "Sensitivities of the optimum to each stage's dry mass, Isp and thrust from the multipliers "
@@ -168,5 +168,5 @@ def add_parsers(subparsers) -> argparse.ArgumentParser:
     sens.add_argument("--kinds", type=_names, metavar="KIND,...", help="only these of dry_mass, isp, thrust")
     sens.add_argument("--step", type=float, default=1e-3, help="relative finite-difference step (default 1e-3)")
     sens.add_argument("--no-check", action="store_true", help="multipliers only, no finite differences")
-    sens.set_defaults(func=_cmd_sensitivities)
+    sens.set_defaults(func=with_output_folder(_cmd_sensitivities))
     return parser

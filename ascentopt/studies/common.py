@@ -19,7 +19,7 @@ import numpy as np
 
 from ..constants import G0
 from ..errors import ProblemError
-from ..jsonio import write_json
+from ..jsonio import write_json, write_text_atomic
 from ..optimal.ipopt import IpoptOptions, is_converged
 
 if TYPE_CHECKING:
@@ -204,7 +204,7 @@ def write_outputs(directory, stem: str, data: dict, markdown: str, figure_factor
     out.mkdir(parents=True, exist_ok=True)
     paths = [out / f"{stem}.json", out / f"{stem}.md", out / f"{stem}.png"]
     write_json(paths[0], data)
-    paths[1].write_text(markdown)
+    write_text_atomic(paths[1], markdown)
     save_figure(figure_factory(), paths[2], dpi=90)
     return paths
 

@@ -20,7 +20,7 @@ import numpy as np
 
 from ..engineering.loss_budget import delta_v_budget
 from ..errors import ProblemError
-from ..jsonio import write_json
+from ..jsonio import write_json, write_text_atomic
 from ..mission.objectives import OBJECTIVES
 
 if TYPE_CHECKING:
@@ -103,7 +103,7 @@ class Comparison:
         out = Path(directory)
         out.mkdir(parents=True, exist_ok=True)
         write_json(out / "compare.json", self.to_dict())
-        (out / "compare.md").write_text(self.to_markdown())
+        write_text_atomic(out / "compare.md", self.to_markdown())
         from ..plotting import save_figure
         save_figure(comparison_figure(self), out / "compare.png", dpi=90)
         return [out / "compare.json", out / "compare.md", out / "compare.png"]
