@@ -11,6 +11,7 @@ ascentopt writes.
 from __future__ import annotations
 
 import csv
+import io
 import json
 import math
 from dataclasses import dataclass, field, fields
@@ -19,6 +20,7 @@ from pathlib import Path
 import numpy as np
 
 from .jsonio import jsonable, write_text_atomic
+from .readback import Fields, ResultFileError, array, describe, number
 from .transcription.base import Mesh
 
 #: ``format`` of the record :meth:`AscentResult.to_record` writes and ``from_record`` reads
@@ -214,6 +216,9 @@ class AscentResult:
     #: ``solve(..., sensitivities=True)``: per parameter label, the objective's derivative with
     #: respect to a design scale factor; empty otherwise
     sensitivities: dict[str, ParameterSensitivity] = field(default_factory=dict)
+    #: SHA-256 of the mission solved (:attr:`MissionProblem.fingerprint`): ``ascentopt verify``
+    #: refuses to judge the result against another mission
+    mission_fingerprint: str = ""
 
     @property
     def meshes(self) -> list[Mesh]:
@@ -245,6 +250,7 @@ class AscentResult:
             "status": self.status,
             "message": self.message,
             "problem": self.problem_name,
+            "mission_fingerprint": self.mission_fingerprint or None,
             "objective_kind": self.objective_kind,
             "objective": self.objective if achieved else None,
             "final_mass_kg": self.final_mass if achieved else None,
@@ -292,31 +298,33 @@ class AscentResult:
 
     @classmethod
     def from_record(cls, record: dict) -> AscentResult:
-        """The result of :meth:`to_record`'s output; a None where a number belongs is NaN."""
-        r = record
+        """The result of :meth:`to_record`'s output; a None where a number belongs is NaN.
+
+        Every field is validated (type, shape, finiteness): a bad one raises
+        :class:`ascentopt.readback.ResultFileError` (a ValueError) naming its key path under
+        ``record``."""
+        r = Fields(record, "record")
+        phases = [_phase_result(p) for p in r.tables("phases")]
+        insertion = r.table("insertion", optional=True)
         return cls(
-            success=bool(r["success"]), status=r["status"], message=r["message"],
-            objective=_number(r["objective"]), iterations=int(r["iterations"]),
-            solve_seconds=_number(r["solve_seconds"]), build_seconds=_number(r["build_seconds"]),
-            problem_name=r["problem_name"], objective_kind=r["objective_kind"],
-            transcription=r["transcription"], final_mass=_number(r["final_mass"]),
-            payload_mass=_number(r["payload_mass"]),
-            phases=[PhaseResult(p["name"], _number(p["start_time"]), _number(p["end_time"]),
-                                {name: _array(v) for name, v in p["series"].items()})
-                    for p in r["phases"]],
-            insertion=None if r["insertion"] is None else Insertion(
-                **{name: _number(v) for name, v in r["insertion"].items()}),
-            margins={k: _number(v) for k, v in r["margins"].items()},
-            accuracy={k: _number(v) for k, v in r["accuracy"].items()},
-            mesh_history=[dict(entry) for entry in r["mesh_history"]],
-            multipliers=_arrays(r["multipliers"]), nodes=int(r["nodes"]),
-            launch_azimuth=None if r["launch_azimuth"] is None else _number(r["launch_azimuth"]),
-            transcription_degree=None if r["transcription_degree"] is None else int(r["transcription_degree"]),
-            phase_solutions=tuple(_phase_solution(p) for p in r["phase_solutions"]),
-            duals=None if r["duals"] is None else _duals(r["duals"]),
-            sensitivities={label: ParameterSensitivity(s["label"], s["kind"], s["element"],
-                                                       _number(s["nominal"]), _number(s["derivative"]))
-                           for label, s in r["sensitivities"].items()})
+            success=r.boolean("success"), status=r.string("status"), message=r.string("message"),
+            objective=_nan_or_number(r, "objective"), iterations=r.integer("iterations", minimum=0),
+            solve_seconds=_nan_or_number(r, "solve_seconds"), build_seconds=_nan_or_number(r, "build_seconds"),
+            problem_name=r.string("problem_name"), objective_kind=r.string("objective_kind"),
+            transcription=r.string("transcription"), final_mass=_nan_or_number(r, "final_mass"),
+            payload_mass=_nan_or_number(r, "payload_mass"), phases=phases,
+            insertion=None if insertion is None else _insertion(insertion),
+            margins=_numbers_table(r.table("margins")), accuracy=_numbers_table(r.table("accuracy")),
+            mesh_history=[dict(entry.data) for entry in r.tables("mesh_history")],
+            multipliers=_arrays(r.get("multipliers"), r.child("multipliers")),
+            nodes=r.integer("nodes", minimum=0),
+            launch_azimuth=r.number("launch_azimuth", optional=True, minimum=-2 * math.pi, maximum=2 * math.pi),
+            transcription_degree=r.integer("transcription_degree", optional=True, minimum=1),
+            phase_solutions=tuple(_phase_solution(p) for p in r.tables("phase_solutions")),
+            duals=None if r.get("duals") is None else _duals(r.table("duals")),
+            sensitivities={label: _sensitivity(Fields(s, f"{r.child('sensitivities')}.{label}"))
+                           for label, s in r.table("sensitivities").items()},
+            mission_fingerprint=r.string("mission_fingerprint", "", max_length=200))
 
     def write(self, directory: str | Path) -> list[Path]:
         """Write result.json (:meth:`to_json`) and trajectory.csv into ``directory``; return the paths."""
@@ -370,13 +378,16 @@ class AscentResult:
 
 
 def write_series_csv(path: Path, phases: list[PhaseResult]) -> None:
+    """One row per point (a phase column, then the series of :data:`SERIES_UNITS` as
+    ``"name [unit]"``), written whole to a temporary name and renamed (:func:`write_text_atomic`)."""
     names = [n for n in SERIES_UNITS if phases and n in phases[0].series]
-    with open(path, "w", newline="") as handle:
-        writer = csv.writer(handle)
-        writer.writerow(["phase"] + [f"{n} [{SERIES_UNITS[n]}]" for n in names])
-        for phase in phases:
-            for i in range(len(phase.series["time"])):
-                writer.writerow([phase.name] + [f"{phase.series[n][i]:.10g}" for n in names])
+    stream = io.StringIO(newline="")
+    writer = csv.writer(stream)
+    writer.writerow(["phase"] + [f"{n} [{SERIES_UNITS[n]}]" for n in names])
+    for phase in phases:
+        for i in range(len(phase.series["time"])):
+            writer.writerow([phase.name] + [f"{phase.series[n][i]:.10g}" for n in names])
+    write_text_atomic(path, stream.getvalue())
 
 
 def _plain(value):
@@ -390,33 +401,88 @@ def _plain(value):
     return value
 
 
-def _number(value) -> float:
-    return math.nan if value is None else float(value)
+def _nan_or_number(table: Fields, key: str) -> float:
+    """A number of the record: finite, or null for a non-finite one (read as NaN)."""
+    return number(table.get(key), table.child(key), null=True)
 
 
-def _array(value) -> np.ndarray:
-    return np.asarray(value, dtype=float)          # None entries -> NaN
+def _numbers_table(table: Fields) -> dict[str, float]:
+    return {k: number(v, table.child(k), null=True) for k, v in table.items()}
 
 
-def _arrays(value):
+def _insertion(table: Fields) -> Insertion:
+    names = [f.name for f in fields(Insertion)]
+    unknown = sorted(set(table.data) - set(names))
+    if unknown:
+        raise ResultFileError(table.child(unknown[0]), "unknown key of an insertion")
+    return Insertion(**{name: _nan_or_number(table, name) for name in names})
+
+
+def _phase_result(p: Fields) -> PhaseResult:
+    series = p.table("series")
+    assert series is not None
+    values = {name: array(v, series.child(name), ndim=1, null=True) for name, v in series.items()}
+    lengths = {v.size for v in values.values()}
+    if len(lengths) > 1:
+        raise ResultFileError(series.path, f"series of different lengths {sorted(lengths)}")
+    return PhaseResult(p.string("name"), _nan_or_number(p, "start_time"), _nan_or_number(p, "end_time"), values)
+
+
+def _arrays(value, path: str):
     """Nested dicts of number lists (multipliers, costate estimates) back to arrays."""
     if isinstance(value, dict):
-        return {k: _arrays(v) for k, v in value.items()}
-    return _array(value)
+        return {k: _arrays(v, f"{path}.{k}") for k, v in value.items()}
+    return array(value, path, null=True)
 
 
-def _mesh(value: dict) -> Mesh:
-    return Mesh(tuple(float(b) for b in value["boundaries"]))
+def _mesh(table: Fields) -> Mesh:
+    boundaries = table.array("boundaries", ndim=1, min_length=2)
+    if np.any(np.diff(boundaries) <= 0):
+        raise ResultFileError(table.child("boundaries"), "must increase")
+    return Mesh(tuple(float(b) for b in boundaries))
 
 
-def _phase_solution(p: dict) -> PhaseSolution:
-    return PhaseSolution(p["name"], _mesh(p["mesh"]), _array(p["tau"]), _number(p["start_time"]),
-                         _number(p["duration"]), _array(p["states"]), _array(p["controls"]),
-                         _array(p["slopes"]), _number(p["mass_drop_after"]))
+def _phase_solution(p: Fields) -> PhaseSolution:
+    from .dynamics.point_mass import N_CONTROLS, N_STATES
+    mesh = p.table("mesh")
+    assert mesh is not None
+    tau = p.array("tau", ndim=1, min_length=2)
+    n = tau.size
+    blocks = {key: p.array(key, ndim=2, rows=rows, null=True)
+              for key, rows in (("states", N_STATES), ("controls", N_CONTROLS), ("slopes", N_STATES))}
+    for key, value in blocks.items():
+        if value.shape[1] != n:
+            raise ResultFileError(p.child(key), f"has {value.shape[1]} columns, tau has {n} points")
+    return PhaseSolution(p.string("name"), _mesh(mesh), tau, p.number("start_time"), p.number("duration", minimum=0.0),
+                         blocks["states"], blocks["controls"], blocks["slopes"], _nan_or_number(p, "mass_drop_after"))
 
 
-def _duals(d: dict) -> SolutionDuals:
-    return SolutionDuals(_array(d["lam_x"]), _array(d["lam_g"]),
-                         tuple((str(name), int(a), int(b)) for name, a, b in d["variables"]),
-                         tuple((str(label), int(n)) for label, n in d["constraints"]),
-                         tuple(_mesh(m) for m in d["meshes"]), tuple(_array(t) for t in d["points"]))
+def _duals(d: Fields | None) -> SolutionDuals:
+    assert d is not None
+
+    def rows(key: str, width: int) -> list[list]:
+        value = d.get(key)
+        if not isinstance(value, list) or any(not isinstance(item, list) or len(item) != width for item in value):
+            raise ResultFileError(d.child(key), f"must be an array of {width}-entry arrays")
+        return value
+
+    variables = []
+    for k, (name, first, end) in enumerate(rows("variables", 3)):
+        entry = Fields({"name": name, "first": first, "end": end}, f"{d.child('variables')}[{k}]")
+        variables.append((entry.string("name"), entry.integer("first", minimum=0), entry.integer("end", minimum=0)))
+    constraints = []
+    for k, (label, size) in enumerate(rows("constraints", 2)):
+        entry = Fields({"label": label, "rows": size}, f"{d.child('constraints')}[{k}]")
+        constraints.append((entry.string("label"), entry.integer("rows", minimum=0)))
+    meshes = tuple(_mesh(m) for m in d.tables("meshes"))
+    points = d.get("points")
+    if not isinstance(points, list):
+        raise ResultFileError(d.child("points"), f"must be an array of arrays, got {describe(points)}")
+    return SolutionDuals(d.array("lam_x", ndim=1, null=True), d.array("lam_g", ndim=1, null=True),
+                         tuple(variables), tuple(constraints), meshes,
+                         tuple(array(t, f"{d.child('points')}[{k}]", ndim=1) for k, t in enumerate(points)))
+
+
+def _sensitivity(s: Fields) -> ParameterSensitivity:
+    return ParameterSensitivity(s.string("label"), s.string("kind"), s.string("element"),
+                                _nan_or_number(s, "nominal"), _nan_or_number(s, "derivative"))

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import math
 import tomllib
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
@@ -23,6 +23,7 @@ from ..models.propulsion import Engine
 from ..models.vehicle import Jettisonable, PropulsiveElement, Vehicle
 from ..transcription import TRANSCRIPTIONS
 from ._reader import Table, format_quantity
+from .fingerprint import mission_fingerprint
 from .objectives import OBJECTIVES
 from .settings import (
     DISPERSION_QUANTITIES,
@@ -62,6 +63,9 @@ class MissionProblem:
     source_file: str | None = None
     verification: VerificationSettings = field(default_factory=VerificationSettings)
     dispersions: Dispersions = field(default_factory=Dispersions)
+    #: SHA-256 of the mission file's content (:mod:`ascentopt.mission.fingerprint`): what a result
+    #: records of the mission it was solved for; a variant made with ``dataclasses.replace`` keeps it
+    fingerprint: str = field(default="", compare=False)
 
     # -- loading -----------------------------------------------------------------------
     @classmethod
@@ -82,7 +86,8 @@ class MissionProblem:
 
     @classmethod
     def from_dict(cls, data: dict, source_file: str | None = None) -> "MissionProblem":
-        return _build_problem(Table(data, ""), source_file)
+        problem = _build_problem(Table(data, ""), source_file)
+        return replace(problem, fingerprint=mission_fingerprint(data, source_file))
 
     # -- derived quantities ------------------------------------------------------------
     def phase_index(self, name: str) -> int:

@@ -421,7 +421,8 @@ def _assemble(problem: MissionProblem, run: _Round, success: bool, message: str,
         margins=_margins(problem, results), accuracy=accuracy, mesh_history=progress.history,
         multipliers=multipliers, nodes=sum(len(p.tau) for p in phases),
         transcription_degree=getattr(scheme, "degree", None), phase_solutions=tuple(phases),
-        duals=run.duals, sensitivities=_parameter_sensitivities(problem, nlp, multipliers))
+        duals=run.duals, sensitivities=_parameter_sensitivities(problem, nlp, multipliers),
+        mission_fingerprint=problem.fingerprint)
 
 
 def _parameter_sensitivities(problem: MissionProblem, nlp, multipliers) -> dict[str, ParameterSensitivity]:
