@@ -4,8 +4,12 @@ analysis of a mission's optimum. Registered by :func:`add_parsers` on the main p
 Both take the optimum from ``--result DIR/result.json`` when given: the attitude history is read
 from ``attitude_history.json`` beside it (written by ``verify --out``) or else from the
 ``trajectory.csv`` that ``ascentopt solve --out`` writes beside it (the NLP's points: time,
-pitch, yaw, their rates, throttle, position, velocity, mass); with neither, the mission is solved
-again (said on stderr). Without ``--result`` the mission is solved first.
+pitch, yaw, their rates, throttle, position, velocity, mass), or else from the record in
+result.json; with none, the mission is solved again (said on stderr). Without ``--result`` the
+mission is solved first. The files are validated and checked against the mission and each other
+(:mod:`ascentopt.verification.saved`): a result of another mission, a trajectory cut short, a
+payload edited are refused. ``--out`` is checked and locked before any work
+(:func:`ascentopt.cli._args.with_output_folder`).
 
 Exit status: 0 success (verification passed / every sample flown), 1 a verification that failed,
 a sample that could not be flown, or an optimum that was not found, 2 bad input (one line, no
@@ -15,14 +19,12 @@ traceback).
 from __future__ import annotations
 
 import argparse
-import json
-import math
 import sys
 from pathlib import Path
 
 from ..errors import ProblemError
 from ..mission.launch import as_flown
-from ._args import integer_at_least
+from ._args import integer_at_least, with_output_folder
 
 
 class _BadInput(Exception):
@@ -56,59 +58,31 @@ def _optimum(problem, result_path: str | None):
     """(history or None, result or None, the mission as flown) for the mission; solves when needed
     (the mission as flown has the launch azimuth the optimum found, when it was left free without
     yaw steering)."""
-    history, result, azimuth_deg = _optimum_of(problem, result_path)
-    if result is not None:
-        return history, result, as_flown(problem, result.launch_azimuth)
-    return history, result, as_flown(problem, None if azimuth_deg is None else math.radians(azimuth_deg))
+    history, result, flown, _ = _optimum_and_reference(problem, result_path)
+    return history, result, flown
 
 
-def _optimum_of(problem, result_path: str | None):
-    from ..simulate.autopilot import AttitudeHistory
+def _optimum_and_reference(problem, result_path: str | None):
+    """:func:`_optimum` and the NLP's insertion read from the result file (None: the optimum's own)."""
+    from ..verification.saved import NotAnOptimum, ResultFileError, read_saved_optimum
     if result_path is None:
-        return None, _solve(problem), None
+        result = _solve(problem)
+        return None, result, as_flown(problem, result.launch_azimuth), None
     path = Path(result_path)
     if not path.is_file():
         raise _BadInput(f"--result {result_path}: no such file")
     try:
-        data = json.loads(path.read_text())
-    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
-        raise _BadInput(f"--result {result_path}: not a readable JSON file ({exc})") from None
-    if not isinstance(data, dict):
-        raise _BadInput(f"--result {result_path}: not an ascentopt result.json")
-    if str(data.get("format", "")).startswith("ascentopt attitude history"):
-        history = AttitudeHistory.from_dict(data)
-    else:
-        if "success" not in data:
-            raise _BadInput(f"--result {result_path}: not an ascentopt result.json")
-        if data.get("problem") not in (None, problem.name):
-            raise _BadInput(f"--result {result_path}: is the result of {data.get('problem')!r}, "
-                            f"not of {problem.name!r}")
-        if not data["success"]:
-            raise _NotSolved(f"{result_path} is not an optimum: {data.get('message', '')}")
-        history = _history_beside(path, data.get("payload_kg"))
-        if history is None:
-            print(f"note: no attitude_history.json or trajectory.csv beside {result_path}: "
-                  "solving the mission again", file=sys.stderr)
-            return None, _solve(problem), None
-    if len(history) != len(problem.phases):
-        raise _BadInput(f"--result {result_path}: {len(history)} phases, the mission has "
-                        f"{len(problem.phases)}")
-    if history.final_state() is None:
-        raise _BadInput(f"--result {result_path}: the attitude history has no reference trajectory")
-    return history, None, (data.get("launch_azimuth_deg") if "success" in data else None)
-
-
-def _history_beside(path: Path, payload):
-    from ..simulate.autopilot import AttitudeHistory
-    saved, table = path.parent / "attitude_history.json", path.parent / "trajectory.csv"
-    try:
-        if saved.is_file():
-            return AttitudeHistory.read_json(saved)
-        if table.is_file():
-            return AttitudeHistory.from_trajectory_csv(table, payload)
-    except (OSError, ValueError, KeyError, TypeError, json.JSONDecodeError) as exc:
-        raise _BadInput(f"{saved if saved.is_file() else table}: cannot be read ({exc})") from None
-    return None
+        saved = read_saved_optimum(path, problem)
+    except ResultFileError as exc:
+        raise _BadInput(str(exc)) from None
+    except NotAnOptimum as exc:
+        raise _NotSolved(f"{result_path}: {exc}") from None
+    except FileNotFoundError:
+        print(f"note: no attitude_history.json or trajectory.csv beside {result_path}, and no record in it: "
+              "solving the mission again", file=sys.stderr)
+        result = _solve(problem)
+        return None, result, as_flown(problem, result.launch_azimuth), None
+    return saved.history, None, as_flown(problem, saved.launch_azimuth), saved.reference
 
 
 class _NotSolved(Exception):
@@ -138,8 +112,8 @@ def _run(command, args) -> int:
 
 def _verify(problem, args) -> int:
     from ..verification import verify
-    history, result, problem = _optimum(problem, args.result)
-    report = verify(problem, result, history=history)
+    history, result, problem, reference = _optimum_and_reference(problem, args.result)
+    report = verify(problem, result, history=history, reference=reference)
     print(report.summary_text())
     if args.out:
         print("wrote " + ", ".join(str(p) for p in report.write(args.out)))
@@ -189,7 +163,7 @@ def add_parsers(subparsers) -> None:
     verify.add_argument("--out", help="directory for verification.json, verification.png and "
                                       "attitude_history.json")
     verify.add_argument("--result", help="result.json of `ascentopt solve --out` (default: solve)")
-    verify.set_defaults(func=lambda args: _run(_verify, args))
+    verify.set_defaults(func=with_output_folder(lambda args: _run(_verify, args)))
 
     mc = subparsers.add_parser(
         "montecarlo", help="Monte Carlo dispersions of the optimum flown in 6-DOF",
@@ -209,4 +183,4 @@ def add_parsers(subparsers) -> None:
                     help="size a flight-performance reserve for the last burn from the campaign "
                          "(mean + 3 sigma of the propellant each sample needed; the mission key "
                          "propellant_reserve_kg of that stage)")
-    mc.set_defaults(func=lambda args: _run(_montecarlo, args))
+    mc.set_defaults(func=with_output_folder(lambda args: _run(_montecarlo, args)))

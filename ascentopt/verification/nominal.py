@@ -2,11 +2,13 @@
 the gimballed engine, autopilot and guidance of :mod:`ascentopt.simulate.sixdof`, and compare.
 
 ``verify(problem, result=None)`` solves the mission when no result (or attitude history) is
-given, flies it, and returns a :class:`VerificationReport`: the insertion errors 6-DOF minus NLP
-(altitude, speed, flight-path angle, inclination), the peaks the 6-DOF flight reached (angle of
-attack where q >= 1 kPa below the mission's alpha-limit altitude, dynamic pressure, q-alpha,
-gimbal deflection and command) and ``passed``: every insertion error within the mission's
-``[verification]`` tolerance and the gimbal command never beyond its limit.
+given, flies it, and returns a :class:`VerificationReport`: the insertion judged against the
+mission's target and against the NLP's insertion (6-DOF minus NLP: altitude, speed, flight-path
+angle, inclination) with the mission's ``[verification]`` tolerances, the peaks the 6-DOF flight
+reached (angle of attack where q >= 1 kPa below the mission's alpha-limit altitude, dynamic
+pressure, q-alpha, gimbal deflection and command) and ``passed``: the verdict of
+:func:`ascentopt.verification.verdict.judge`, both comparisons within tolerance and the gimbal
+command never beyond its limit.
 """
 
 from __future__ import annotations
@@ -26,6 +28,7 @@ from ..results import Insertion, make_insertion
 from ..simulate.autopilot import AttitudeHistory, as_history
 from ..simulate.sixdof import SixDofFlight, SixDofSettings, SixDofSimulator
 from .plots import save_verification_plot
+from .verdict import Verdict, judge
 
 if TYPE_CHECKING:
     from ..mission.problem import MissionProblem
@@ -97,9 +100,13 @@ class VerificationReport:
     flight: SixDofFlight | None = field(default=None, repr=False)
     reference_series: list | None = field(default=None, repr=False)
     history: AttitudeHistory | None = field(default=None, repr=False)
+    verdict: Verdict | None = field(default=None, repr=False)
+    mission_fingerprint: str = ""
 
     def to_dict(self) -> dict:
-        return {"problem": self.problem_name, "passed": self.passed, "message": self.message,
+        return {"problem": self.problem_name, "mission_fingerprint": self.mission_fingerprint or None,
+                "passed": self.passed, "message": self.message,
+                "verdict": None if self.verdict is None else self.verdict.to_dict(),
                 "insertion_error": self.insertion_error, "tolerances": self.tolerances,
                 "max_alpha_deg": self.max_alpha_deg, "max_q_kpa": self.max_q_kpa,
                 "max_q_alpha_kpa_deg": self.max_q_alpha, "max_gimbal_deg": self.max_gimbal_deg,
@@ -116,14 +123,17 @@ class VerificationReport:
     def summary_text(self) -> str:
         e, tol = self.insertion_error, self.tolerances
         lines = [f"{self.problem_name}: 6-DOF verification {'PASSED' if self.passed else 'FAILED'}",
-                 f"  {self.message}",
-                 "  insertion error (6-DOF - NLP)       value    tolerance",
-                 f"    altitude            [km]   {e['altitude_km']:+10.4f}   {tol['altitude_km']:g}",
-                 f"    speed               [m/s]  {e['speed_m_s']:+10.4f}   {tol['speed_m_s']:g}",
-                 f"    flight-path angle   [deg]  {e['flight_path_angle_deg']:+10.5f}   "
-                 f"{tol['flight_path_angle_deg']:g}",
-                 f"    inclination         [deg]  {e['inclination_deg']:+10.5f}   {tol['inclination_deg']:g}",
-                 f"  cut-off: {self.cutoff}, propellant left {self.propellant_margin_kg:.2f} kg"
+                 f"  {self.message}"]
+        if self.verdict is not None:
+            lines += self.verdict.table()
+        else:
+            lines += ["  insertion error (6-DOF - NLP)       value    tolerance",
+                      f"    altitude            [km]   {e['altitude_km']:+10.4f}   {tol['altitude_km']:g}",
+                      f"    speed               [m/s]  {e['speed_m_s']:+10.4f}   {tol['speed_m_s']:g}",
+                      f"    flight-path angle   [deg]  {e['flight_path_angle_deg']:+10.5f}   "
+                      f"{tol['flight_path_angle_deg']:g}",
+                      f"    inclination         [deg]  {e['inclination_deg']:+10.5f}   {tol['inclination_deg']:g}"]
+        lines += [f"  cut-off: {self.cutoff}, propellant left {self.propellant_margin_kg:.2f} kg"
                  + (f" (reserve {self.propellant_reserve_kg:.2f} kg)" if self.propellant_reserve_kg > 0 else ""),
                  f"  peaks: alpha {self.max_alpha_deg:.2f} deg (q >= 1 kPa), q {self.max_q_kpa:.1f} kPa, "
                  f"q-alpha {self.max_q_alpha:.1f} kPa deg",
@@ -141,7 +151,8 @@ class VerificationReport:
         paths = [out / "verification.json"]
         write_json(paths[0], self.to_dict())
         if self.history is not None:
-            paths.append(self.history.write_json(out / "attitude_history.json"))
+            history = {**self.history.to_dict(), "mission_fingerprint": self.mission_fingerprint or None}
+            paths.append(write_json(out / "attitude_history.json", history, indent=None))
         if self.flight is not None:
             paths.append(save_verification_plot(self, out / "verification.png"))
         return paths
@@ -161,18 +172,22 @@ def optimum_to_fly(problem: MissionProblem, result: AscentResult | None,
 
 def verify(problem: MissionProblem, result: AscentResult | None = None, *,
            history: AttitudeHistory | AscentResult | dict | None = None,
-           settings: SixDofSettings | None = None) -> VerificationReport:
-    """Fly ``problem``'s optimum in 6-DOF and compare with the NLP.
+           settings: SixDofSettings | None = None, reference: Insertion | None = None) -> VerificationReport:
+    """Fly ``problem``'s optimum in 6-DOF and judge it against the mission's target and the NLP
+    (:func:`ascentopt.verification.verdict.judge`).
 
     ``result``: an :class:`ascentopt.AscentResult` (solved here when neither it nor ``history``
     is given); ``history``: an attitude history with its reference trajectory instead (e.g.
-    :meth:`AttitudeHistory.read_json`). ``settings`` default to the mission's ``[verification]``.
+    :meth:`AttitudeHistory.read_json`). ``reference``: the NLP's insertion (default: the result's,
+    else the end of the history's reference trajectory). ``settings`` default to the mission's
+    ``[verification]``.
     """
     reference_series = None
     if history is None:
         problem, result = optimum_to_fly(problem, result, "verify")
         history = as_history(result)
         reference_series = [p.series for p in result.phases]
+        reference = reference or result.insertion
     history = as_history(history)
     final = history.final_state()
     if final is None:
@@ -182,20 +197,15 @@ def verify(problem: MissionProblem, result: AscentResult | None = None, *,
     started = time.perf_counter()
     flight = simulator.fly()
     elapsed = time.perf_counter() - started
-    reference = make_insertion(problem.earth, history.end_time(len(history) - 1), final)
-    errors = insertion_errors(flight.insertion, reference)
-    tolerances = tolerances_of(problem)
-    beyond = within_tolerances(errors, tolerances)
+    if reference is None:
+        reference = make_insertion(problem.earth, history.end_time(len(history) - 1), final)
     peaks = flight_peaks(problem, flight)
-    saturated = flight.max_gimbal_command > settings.gimbal_limit * (1 + 1e-9)
-    problems = [f"{k.replace('_', ' ')} error {errors[k]:+.4g} beyond {tolerances[k]:g}" for k in beyond]
-    if saturated:
-        problems.append(f"the gimbal command reached {peaks['max_gimbal_command_deg']:.2f} deg, beyond "
-                        f"the {math.degrees(settings.gimbal_limit):g} deg limit")
-    message = ("every insertion error within tolerance, gimbal inside its limits" if not problems
-               else "; ".join(problems))
+    verdict = judge(problem, flight.insertion, reference, gimbal_command=flight.max_gimbal_command,
+                    gimbal_limit=settings.gimbal_limit)
+    errors = {c.name: c.error for c in verdict.nlp}
+    tolerances = {c.name: c.tolerance for c in verdict.nlp}
     return VerificationReport(
-        passed=not problems, insertion_error=errors, tolerances=tolerances,
+        passed=verdict.passed, insertion_error=errors, tolerances=tolerances,
         max_alpha_deg=peaks["max_alpha_deg"], max_q_kpa=peaks["max_q_kpa"],
         max_q_alpha=peaks["max_q_alpha_kpa_deg"], max_gimbal_deg=peaks["max_gimbal_deg"],
         max_gimbal_command_deg=peaks["max_gimbal_command_deg"],
@@ -204,10 +214,11 @@ def verify(problem: MissionProblem, result: AscentResult | None = None, *,
         actuator_time_constant_s=settings.actuator_time_constant,
         insertion=flight.insertion.to_dict(), reference_insertion=reference.to_dict(),
         cutoff=flight.cutoff, propellant_margin_kg=flight.propellant_margin,
-        real_time_factor=flight.insertion.time / max(elapsed, 1e-9), message=message,
+        real_time_factor=flight.insertion.time / max(elapsed, 1e-9), message=verdict.message,
         problem_name=problem.name, propellant_reserve_kg=problem.propellant_reserve,
         events=flight.events, flight=flight,
-        reference_series=reference_series or _series_of_history(problem, history), history=history)
+        reference_series=reference_series or _series_of_history(problem, history), history=history,
+        verdict=verdict, mission_fingerprint=problem.fingerprint)
 
 
 def _series_of_history(problem: MissionProblem, history: AttitudeHistory) -> list[dict]:
