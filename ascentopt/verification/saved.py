@@ -341,7 +341,8 @@ def _check_end(history: AttitudeHistory, insertion: Insertion, problem: MissionP
                                       f"{end.speed:.3f} m/s, mass {end.mass:.3f} kg, but the insertion in {result} is "
                                       f"at t = {insertion.time:.3f} s, {insertion.altitude / 1e3:.3f} km, "
                                       f"{insertion.speed:.3f} m/s, {insertion.mass:.3f} kg: the trajectory was cut "
-                                      f"short or is left from another solve")
+                                      f"short or is left from another solve"
+                                      + (" (remove it to fly trajectory.csv)" if source.endswith(".json") else ""))
 
 
 def _check_liftoff(history: AttitudeHistory, payload: float, problem: MissionProblem, source: str,

@@ -120,3 +120,38 @@ def test_a_result_read_back_warm_starts_as_the_original(problem, result):
     assert original.iterations <= 5                  # started at the optimum, duals and all
     assert read_back.iterations == original.iterations
     assert read_back.objective == original.objective
+
+
+def test_the_result_records_its_mission_fingerprint(problem, result):
+    assert len(problem.fingerprint) == 64 and result.mission_fingerprint == problem.fingerprint
+    data = json.loads(result.to_json())
+    assert data["mission_fingerprint"] == data["record"]["mission_fingerprint"] == problem.fingerprint
+    assert AscentResult.from_json(result.to_json()).mission_fingerprint == problem.fingerprint
+
+
+@pytest.mark.parametrize(("edit", "message"), [
+    (lambda r: r.update(success="no"), r"^record\.success: must be true or false, got a string 'no'$"),
+    (lambda r: r.update(iterations=-1), r"^record\.iterations: must be at least 0, got -1$"),
+    (lambda r: r.update(payload_mass="abc"), r"^record\.payload_mass: must be a number, got a string 'abc'$"),
+    (lambda r: r.update(payload_mass=[1, 2]), r"^record\.payload_mass: must be a number, got an array$"),
+    (lambda r: r["phase_solutions"][0].update(tau=[0.0, "x"]),
+     r"^record\.phase_solutions\[0\]\.tau\[1\]: must be a finite number, got a string 'x'$"),
+    (lambda r: r["phase_solutions"][0]["states"].pop(),
+     r"^record\.phase_solutions\[0\]\.states: must have 9 rows, got 8$"),
+    (lambda r: r["phase_solutions"][0]["states"][2].pop(),
+     r"^record\.phase_solutions\[0\]\.states\[2\]: has shape \(\d+,\), the rows before it \(\d+,\) "
+     r"\(not rectangular\)$"),
+    (lambda r: r["phases"][1]["series"].update(mass=[[1.0]]),
+     r"^record\.phases\[1\]\.series\.mass: must be a 1-dimensional array, got 2 dimensions$"),
+    (lambda r: r["insertion"].update(speed={"m/s": 7800}),
+     r"^record\.insertion\.speed: must be a number, got a table$"),
+    (lambda r: r.update(launch_azimuth=1e300), r"^record\.launch_azimuth: must be at most 6\.28319, got 1e\+300$"),
+    (lambda r: r.pop("nodes"), r"^record\.nodes: is missing$"),
+])
+def test_a_bad_record_field_is_refused_with_its_key_path(result, edit, message):
+    """Every field of a record is validated when read back (ascentopt/readback.py)."""
+    from ascentopt.readback import ResultFileError
+    record = json.loads(json.dumps(result.to_record()))
+    edit(record)
+    with pytest.raises(ResultFileError, match=message):
+        AscentResult.from_record(record)
