@@ -11,7 +11,7 @@ import json
 import math
 from collections.abc import Iterable
 from pathlib import Path
-from typing import Any
+from typing import Any, Literal, overload
 
 import numpy as np
 
@@ -215,6 +215,12 @@ class Fields:
         if value is None and optional:
             return None
         return array(value, self.child(key), **rules)
+
+    @overload
+    def table(self, key: str, *, optional: Literal[False] = False) -> Fields: ...
+
+    @overload
+    def table(self, key: str, *, optional: Literal[True]) -> Fields | None: ...
 
     def table(self, key: str, *, optional: bool = False) -> Fields | None:
         value = self.get(key, None if optional else _MISSING)
