@@ -108,7 +108,8 @@ class _PointDerivatives:
 
         # what determines the derivative functions: the point function, and the code deriving them
         key = "\n".join([values.serialize(), _DERIVATION_SOURCE])
-        self.jacobian, self.hessian = compiled(key, names, build)
+        # a new library is checked at this phase's settings (units, thrust): typical magnitudes
+        self.jacobian, self.hessian = compiled(key, names, build, probe=[None, None, call.settings])
 
     @classmethod
     def of(cls, call: PointCall) -> _PointDerivatives:
