@@ -44,3 +44,34 @@ def key_for(name: str, suffix: str) -> str:
 
 def to_si(value: float, dimension: str, suffix: str) -> float:
     return value * UNITS[dimension][suffix]
+
+
+#: what a quantity of each dimension is, for messages ("max_yaw_rate is an angular rate")
+DIMENSION_WORDS = {
+    "length": "a length", "mass": "a mass", "time": "a time", "angle": "an angle",
+    "angular_rate": "an angular rate", "force": "a force", "pressure": "a pressure",
+    "pressure_angle": "a pressure times an angle", "acceleration": "an acceleration",
+    "speed": "a speed", "area": "an area", "density": "a density",
+    "gravitational_parameter": "a gravitational parameter", "inertia": "a moment of inertia",
+    "dimensionless": "dimensionless",
+}
+
+#: every unit suffix, longest first (``deg_s`` before ``s``), with the dimensions that use it
+_SUFFIXES: list[tuple[str, tuple[str, ...]]] = sorted(
+    ((s, tuple(d for d in UNITS if s in UNITS[d])) for s in {s for u in UNITS.values() for s in u if s}),
+    key=lambda item: -len(item[0]))
+
+
+def split_unit(key: str) -> tuple[str, str, tuple[str, ...]]:
+    """(name, unit suffix, dimensions of that suffix) of a mission-file key: ``max_yaw_rate_deg``
+    gives ``("max_yaw_rate", "deg", ("angle",))``; a key without a unit suffix gives ``(key, "", ())``.
+    The longest suffix wins, so ``rate_deg_s`` is a rate in ``deg_s``, not a time in ``s``."""
+    for suffix, dimensions in _SUFFIXES:
+        if key.endswith("_" + suffix) and len(key) > len(suffix) + 1:
+            return key[: -len(suffix) - 1], suffix, dimensions
+    return key, "", ()
+
+
+def spellings(name: str, dimension: str) -> list[str]:
+    """Every key that writes quantity ``name`` of ``dimension`` (``altitude_m``, ``altitude_km``)."""
+    return [key_for(name, s) for s in UNITS[dimension]]

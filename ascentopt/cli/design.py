@@ -3,8 +3,9 @@
 from __future__ import annotations
 
 from ..engineering.warm_start import WARM_STARTS, warm_start_guess
+from ..mission.limits import MAX_INTERVALS_PER_PHASE
 from ..transcription import TRANSCRIPTIONS
-from ._args import load_problem, positive_int, with_output_folder
+from ._args import integer_between, load_problem, number_between, with_output_folder
 
 
 def _cmd_check(args) -> int:
@@ -81,7 +82,8 @@ def add_parsers(sub) -> None:
     solve.add_argument("--out", help="directory for result.json, trajectory.csv and plots")
     solve.add_argument("--transcription", choices=tuple(TRANSCRIPTIONS),
                        help="override the mission's [solver] transcription")
-    solve.add_argument("--intervals", type=positive_int, help="mesh intervals per phase (initial mesh)")
+    solve.add_argument("--intervals", type=integer_between(2, MAX_INTERVALS_PER_PHASE),
+                       help="mesh intervals per phase (initial mesh)")
     solve.add_argument("--no-refine", action="store_true", help="skip mesh refinement")
     solve.add_argument("--verbose", action="store_true", help="print Ipopt's iteration log")
     solve.add_argument("--warm-start", choices=WARM_STARTS, default="default",
@@ -99,9 +101,9 @@ def add_parsers(sub) -> None:
     closed.add_argument("problem", help="mission file (TOML)")
     closed.add_argument("--out", help="directory for closed_loop.json and its plot")
     closed.add_argument("--no-feedback", action="store_true", help="fly without the altitude feedback")
-    closed.add_argument("--turn-time-error", type=float, default=0.0, metavar="S",
+    closed.add_argument("--turn-time-error", type=number_between(-60.0, 60.0, "s"), default=0.0, metavar="S",
                         help="error added to the predicted pitch-over time, s")
-    closed.add_argument("--ignition-time-error", type=float, default=0.0, metavar="S",
+    closed.add_argument("--ignition-time-error", type=number_between(-60.0, 60.0, "s"), default=0.0, metavar="S",
                         help="error added to the stage-3 ignition time, s")
     closed.set_defaults(func=with_output_folder(_cmd_closed_loop))
     comp = sub.add_parser("compare", help="optimal ascent versus the Newton program and the thesis's law")

@@ -12,7 +12,7 @@ from __future__ import annotations
 import argparse
 import sys
 
-from ._args import integer_at_least, load_problem, with_output_folder
+from ._args import integer_between, load_problem, name_list, number_between, number_list, with_output_folder
 
 
 def _numbers(text: str) -> list[float]:
@@ -41,7 +41,7 @@ def _names(text: str) -> list[str]:
     return names
 
 
-_workers = integer_at_least(1)
+_workers = integer_between(1, 1024)
 
 
 
@@ -128,7 +128,8 @@ def add_parsers(subparsers) -> argparse.ArgumentParser:
                        help="grid of stage 2+3 shares of the lift-off mass (fractions or percent; default "
                             "the thesis's 15,20,25,30,35 %%)")
     split.add_argument("--no-search", action="store_true", help="only the grid, no Brent search")
-    split.add_argument("--xatol", type=float, default=5e-4, help="share tolerance of the search (default 5e-4)")
+    split.add_argument("--xatol", type=number_between(0.0, 0.1, above=True), default=5e-4,
+                       help="share tolerance of the search (default 5e-4)")
     split.set_defaults(func=with_output_folder(_cmd_split))
 
     fractions = common("fractions", "propellant fraction and Isp: thesis Table 5.2 and section 5.3.2 fixes",
@@ -138,9 +139,9 @@ def add_parsers(subparsers) -> argparse.ArgumentParser:
                        "site, phases, aero, limits and target (e.g. problems/thesis_fraction_075.toml).")
     fractions.add_argument("--cases", type=_names, metavar="KEY,...",
                            help="only these cases (0.85, 0.80, 0.75, 0.75+x3=0.8275, 0.75+isp3=316.6, ...)")
-    fractions.add_argument("--fix-fractions", type=_numbers, metavar="X,...",
+    fractions.add_argument("--fix-fractions", type=number_list(0.0, 1.0, above=True), metavar="X,...",
                            help="stage-3 propellant fractions to try on the 0.75 vehicle (default 0.8275,0.83)")
-    fractions.add_argument("--fix-isps", type=_numbers, metavar="S,...",
+    fractions.add_argument("--fix-isps", type=number_list(0.0, 10000.0, "s", above=True), metavar="S,...",
                            help="stage-3 Isp values (s) to try on the 0.75 vehicle (default 316.6,330)")
     fractions.add_argument("--no-law", action="store_true", help="skip the thesis's closed-loop law")
     fractions.add_argument("--no-max-payload", action="store_true", help="skip the largest-payload solves")
@@ -151,8 +152,9 @@ def add_parsers(subparsers) -> argparse.ArgumentParser:
                   "Largest payload over a grid of circular orbits with a free launch azimuth, each point "
                   "warm-started from a solved neighbour, in parallel (local processes or Dask), resumable "
                   "from DIR/payload_map.jsonl.")
-    pmap.add_argument("--altitudes", type=_numbers, required=True, metavar="KM,...", help="orbit altitudes, km")
-    pmap.add_argument("--inclinations", type=_numbers, required=True, metavar="DEG,...",
+    pmap.add_argument("--altitudes", type=number_list(80.0, 1e5, "km"), required=True, metavar="KM,...",
+                      help="orbit altitudes, km")
+    pmap.add_argument("--inclinations", type=number_list(0.0, 180.0, "deg"), required=True, metavar="DEG,...",
                       help="orbit inclinations, deg")
     pmap.add_argument("--workers", type=_workers, default=1, help="local worker processes (default 1)")
     pmap.add_argument("--scheduler", metavar="ADDRESS",
@@ -164,9 +166,10 @@ def add_parsers(subparsers) -> argparse.ArgumentParser:
     sens = common("sensitivities", "d(payload)/d(dry mass, Isp, thrust) from the NLP's multipliers",
                   "Sensitivities of the optimum to each stage's dry mass, Isp and thrust from the multipliers "
                   "of the NLP's parameter equalities, checked against central finite differences.")
-    sens.add_argument("--elements", type=_names, metavar="NAME,...", help="only these stages / booster groups")
+    sens.add_argument("--elements", type=name_list, metavar="NAME,...", help="only these stages / booster groups")
     sens.add_argument("--kinds", type=_names, metavar="KIND,...", help="only these of dry_mass, isp, thrust")
-    sens.add_argument("--step", type=float, default=1e-3, help="relative finite-difference step (default 1e-3)")
+    sens.add_argument("--step", type=number_between(1e-8, 0.1), default=1e-3,
+                      help="relative finite-difference step (default 1e-3)")
     sens.add_argument("--no-check", action="store_true", help="multipliers only, no finite differences")
     sens.set_defaults(func=with_output_folder(_cmd_sensitivities))
     return parser

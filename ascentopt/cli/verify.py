@@ -18,40 +18,23 @@ traceback).
 
 from __future__ import annotations
 
-import argparse
 import sys
 from pathlib import Path
 
 from ..errors import ProblemError
 from ..mission.launch import as_flown
-from ._args import integer_at_least, with_output_folder
+from ._args import integer_between, number_between, with_output_folder
 
 
 class _BadInput(Exception):
     """Bad input: printed as one line, exit status 2."""
 
 
-_at_least_one = integer_at_least(1)
-
-
-def _seed(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"must be an integer >= 0, got {text!r}") from None
-    if value < 0:
-        raise argparse.ArgumentTypeError(f"must be an integer >= 0, got {value}")
-    return value
-
-
-def _payload(text: str) -> float:
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"must be a number of kg >= 0, got {text!r}") from None
-    if not value >= 0 or value == float("inf"):
-        raise argparse.ArgumentTypeError(f"must be a number of kg >= 0, got {text!r}")
-    return value
+#: --runs: at most a million 6-DOF flights; --seed: a 64-bit seed; --payload-kg: finite, 0 to 1e8 kg
+_runs = integer_between(1, 1_000_000)
+_seed = integer_between(0, 2 ** 64 - 1, "seeds are 64-bit integers")
+_workers = integer_between(1, 1024)
+_payload = number_between(0.0, 1e8, "kg")
 
 
 def _optimum(problem, result_path: str | None):
@@ -170,9 +153,9 @@ def add_parsers(subparsers) -> None:
         description="Fly the optimum in 6-DOF with the mission's [dispersions] drawn per sample "
                     "(seeded), on local cores or a Dask cluster, and summarise the insertion.")
     mc.add_argument("problem", help="mission file (TOML)")
-    mc.add_argument("--runs", type=_at_least_one, default=100, help="samples (default 100)")
+    mc.add_argument("--runs", type=_runs, default=100, help="samples (default 100)")
     mc.add_argument("--seed", type=_seed, default=0, help="random seed (default 0)")
-    mc.add_argument("--workers", type=_at_least_one, default=None,
+    mc.add_argument("--workers", type=_workers, default=None,
                     help="local worker processes (default: every core)")
     mc.add_argument("--scheduler", help="address of a Dask distributed scheduler (tcp://host:port)")
     mc.add_argument("--out", help="directory for montecarlo.json and montecarlo.png")

@@ -1,18 +1,26 @@
 """Reading nested mission-file tables with validation that names the key path and the rule.
 
-The reader tracks which keys were read, so that :meth:`Table.finish` can reject unknown keys
-(with a spelling suggestion). All numbers pass through :meth:`Table.quantity`, which converts the
-unit suffix to SI (see :mod:`ascentopt.units`) and checks bounds.
+The reader tracks which keys were read, so that :meth:`Table.finish` can reject unknown keys, and
+which keys were asked for (with their unit dimension), so that its "did you mean" suggests only a
+close spelling of a key of the same dimension, and says so when a known quantity was written in a
+unit of another dimension (``max_yaw_rate_deg``: an angle, but the yaw-rate limit is an angular
+rate). All numbers pass through :meth:`Table.quantity`, which converts the unit suffix to SI (see
+:mod:`ascentopt.units`) and checks bounds. Messages quote at most a short excerpt of a bad value
+(:func:`.limits.excerpt`); names follow the one rule of :mod:`.limits`.
 """
 
 from __future__ import annotations
 
+import datetime
 import difflib
 import math
-from typing import Any, Iterable
+import unicodedata
+from collections.abc import Iterable
+from typing import Any
 
 from ..errors import ProblemError
-from ..units import SI_NAME, UNITS, key_for, to_si
+from ..units import DIMENSION_WORDS, SI_NAME, UNITS, key_for, spellings, split_unit, to_si
+from .limits import MAX_ITEMS, MAX_STRING, MAX_TEXT, NAME_RULE, excerpt, key_text, name_problem, show_int
 
 _MISSING = object()
 
@@ -28,7 +36,15 @@ def _type_name(value: Any) -> str:
         return "a table"
     if isinstance(value, list):
         return "an array"
+    if isinstance(value, (datetime.date, datetime.time)):
+        return "a date or time"
     return type(value).__name__
+
+
+def _control_character(text: str, allowed: str = "") -> str | None:
+    """The first control character of ``text`` not in ``allowed``, as ``U+0007``."""
+    bad = next((c for c in text if unicodedata.category(c) == "Cc" and c not in allowed), None)
+    return None if bad is None else f"U+{ord(bad):04X}"
 
 
 def format_quantity(value_si: float, dimension: str, suffix: str) -> str:
@@ -47,22 +63,38 @@ class Table:
         self.data = data
         self.path = path
         self._used: set[str] = set()
+        #: every key asked for: plain keys -> None, quantities (by name) -> their dimension
+        self._asked: dict[str, str | None] = {}
 
     def child_path(self, key: str) -> str:
-        return f"{self.path}.{key}" if self.path else key
+        return f"{self.path}.{key_text(key)}" if self.path else key_text(key)
 
     def has(self, key: str) -> bool:
         return key in self.data
 
     def has_quantity(self, name: str, dimension: str) -> bool:
+        self._asked[name] = dimension
         return any(key_for(name, s) in self.data for s in UNITS[dimension])
 
-    def _misspelt_hint(self, key: str) -> str:
-        close = difflib.get_close_matches(key, [k for k in self.data if k not in self._used], n=1, cutoff=0.7)
-        return f'; found unknown key "{close[0]}"' if close else ""
+    def _misspelt_hint(self, name: str, dimension: str | None = None) -> str:
+        """For a missing key: the unknown key of the table that is probably it -- the quantity
+        ``name`` written in a unit of another dimension, or a close spelling."""
+        unknown = [k for k in self.data if k not in self._used and isinstance(k, str)]
+        if dimension is not None:
+            for key in unknown:
+                stem, suffix, dimensions = split_unit(key)
+                if stem == name and suffix:
+                    if dimension == "dimensionless":
+                        return f"; found {key_text(key)}, but {name} is dimensionless: no unit suffix"
+                    return (f"; found {key_text(key)}, but {suffix} is a unit of "
+                            f"{_dimension_list(dimensions)}, not of {_dimension_list([dimension])}")
+        plain = [k for k in unknown if not split_unit(k)[1]]
+        close = difflib.get_close_matches(name, plain, n=1, cutoff=0.7)
+        return f'; found unknown key "{key_text(close[0])}"' if close else ""
 
     # -- plain values -------------------------------------------------------------------
     def _get(self, key: str, default: Any) -> Any:
+        self._asked[key] = None
         if key not in self.data:
             if default is _MISSING:
                 raise ProblemError(self.child_path(key), "is required" + self._misspelt_hint(key))
@@ -70,15 +102,44 @@ class Table:
         self._used.add(key)
         return self.data[key]
 
-    def string(self, key: str, default: Any = _MISSING, choices: Iterable[str] | None = None) -> Any:
+    def string(self, key: str, default: Any = _MISSING, choices: Iterable[str] | None = None,
+               max_length: int = MAX_STRING, allowed_controls: str = "") -> Any:
+        """A string of at most ``max_length`` characters without control characters (but those
+        in ``allowed_controls``), one of ``choices`` when given."""
         value = self._get(key, default)
         if value is default and key not in self.data:
             return value
+        where = self.child_path(key)
         if not isinstance(value, str):
-            raise ProblemError(self.child_path(key), f"must be a string, got {_type_name(value)}")
+            raise ProblemError(where, f"must be a string, got {_type_name(value)}")
         if choices is not None and value not in choices:
             listed = ", ".join(f'"{c}"' for c in choices)
-            raise ProblemError(self.child_path(key), f'"{value}" is not one of {listed}')
+            raise ProblemError(where, f"{excerpt(value)} is not one of {listed}")
+        if len(value) > max_length:
+            raise ProblemError(where, f"{excerpt(value)} is longer than {max_length} characters")
+        control = _control_character(value, allowed_controls)
+        if control:
+            raise ProblemError(where, f"{excerpt(value)} contains the control character {control}")
+        return value
+
+    def text(self, key: str, default: Any = _MISSING) -> Any:
+        """A longer text (a description): up to :data:`MAX_TEXT` characters, tabs and newlines allowed."""
+        return self.string(key, default, max_length=MAX_TEXT, allowed_controls="\t\n")
+
+    def path_string(self, key: str, default: Any = _MISSING) -> Any:
+        """A file path: up to :data:`MAX_TEXT` characters, no control characters (NUL included)."""
+        return self.string(key, default, max_length=MAX_TEXT)
+
+    def name(self, key: str = "name") -> str:
+        """A name used as a key (a stage, a booster group, a jettisonable, a phase): it follows
+        :data:`~.limits.NAME_RULE`."""
+        value = self._get(key, _MISSING)
+        where = self.child_path(key)
+        if not isinstance(value, str):
+            raise ProblemError(where, f"must be a string, got {_type_name(value)}")
+        problem = name_problem(value)
+        if problem:
+            raise ProblemError(where, f"{excerpt(value)} {problem}; a name has {NAME_RULE}")
         return value
 
     def boolean(self, key: str, default: Any = _MISSING) -> Any:
@@ -95,37 +156,41 @@ class Table:
         if isinstance(value, bool) or not isinstance(value, int):
             raise ProblemError(self.child_path(key), f"must be an integer, got {_type_name(value)}")
         if minimum is not None and value < minimum:
-            raise ProblemError(self.child_path(key), f"must be at least {minimum}, got {value}")
+            raise ProblemError(self.child_path(key), f"must be at least {minimum}, got {show_int(value)}")
         if maximum is not None and value > maximum:
-            raise ProblemError(self.child_path(key), f"must be at most {maximum}, got {value}")
+            raise ProblemError(self.child_path(key), f"must be at most {maximum}, got {show_int(value)}")
         return value
 
-    def string_list(self, key: str, default: Any = _MISSING) -> Any:
+    def string_list(self, key: str, default: Any = _MISSING, max_items: int = MAX_ITEMS) -> Any:
         value = self._get(key, default)
         if key not in self.data:
             return value
         if not isinstance(value, list) or not all(isinstance(v, str) for v in value):
             raise ProblemError(self.child_path(key), "must be an array of strings")
+        if len(value) > max_items:
+            raise ProblemError(self.child_path(key), f"has {len(value)} entries, more than {max_items}")
         return tuple(value)
 
     # -- quantities with units ----------------------------------------------------------
     def quantity(self, name: str, dimension: str, default: Any = _MISSING, *,
                  minimum: float | None = None, maximum: float | None = None,
-                 positive: bool = False, exclusive_minimum: bool = False) -> Any:
+                 positive: bool = False, exclusive_minimum: bool = False, why: str = "") -> Any:
         """Read ``name_<unit>`` in any accepted unit of ``dimension`` and return it in SI.
 
         Bounds are SI values. ``positive`` means > 0. A missing key returns ``default``
-        (already SI) or raises "is required".
+        (already SI) or raises "is required". ``why``: the reason for the bounds, added to their
+        messages.
         """
+        self._asked[name] = dimension
         present = [s for s in UNITS[dimension] if key_for(name, s) in self.data]
         if len(present) > 1:
             keys = " and ".join(key_for(name, s) for s in present)
             raise ProblemError(self.child_path(name), f"is given twice ({keys}); give one")
         if not present:
             if default is _MISSING:
-                spellings = " or ".join(key_for(name, s) for s in UNITS[dimension])
+                written = " or ".join(spellings(name, dimension))
                 raise ProblemError(self.child_path(key_for(name, next(iter(UNITS[dimension])))),
-                                   f"is required (write {spellings})" + self._misspelt_hint(name))
+                                   f"is required (write {written})" + self._misspelt_hint(name, dimension))
             return default
         suffix = present[0]
         key = key_for(name, suffix)
@@ -147,9 +212,11 @@ class Table:
             raise ProblemError(where, f"must be positive, got {raw:g}")
         if minimum is not None and (value < minimum or (exclusive_minimum and value <= minimum)):
             op = "above" if exclusive_minimum else "at least"
-            raise ProblemError(where, f"must be {op} {format_quantity(minimum, dimension, suffix)}, got {raw:g}")
+            raise ProblemError(where, f"must be {op} {format_quantity(minimum, dimension, suffix)}, got {raw:g}"
+                                      + (f" ({why})" if why else ""))
         if maximum is not None and value > maximum:
-            raise ProblemError(where, f"must be at most {format_quantity(maximum, dimension, suffix)}, got {raw:g}")
+            raise ProblemError(where, f"must be at most {format_quantity(maximum, dimension, suffix)}, got {raw:g}"
+                                      + (f" ({why})" if why else ""))
         return value
 
     def quantity_key(self, name: str, dimension: str) -> tuple[str, str]:
@@ -160,7 +227,8 @@ class Table:
         return self.child_path(key_for(name, next(iter(UNITS[dimension])))), next(iter(UNITS[dimension]))
 
     # -- nested tables ------------------------------------------------------------------
-    def table(self, key: str, required: bool = True) -> "Table | None":
+    def table(self, key: str, required: bool = True) -> Table | None:
+        self._asked[key] = None
         if key not in self.data:
             if required:
                 raise ProblemError(self.child_path(key), "is required (a table)" + self._misspelt_hint(key))
@@ -168,7 +236,9 @@ class Table:
         self._used.add(key)
         return Table(self.data[key], self.child_path(key))
 
-    def tables(self, key: str, required: bool = True, min_count: int = 0) -> list["Table"]:
+    def tables(self, key: str, required: bool = True, min_count: int = 0,
+               max_count: int = MAX_ITEMS) -> list[Table]:
+        self._asked[key] = None
         if key not in self.data:
             if required:
                 raise ProblemError(self.child_path(key), "is required (an array of tables)")
@@ -178,17 +248,54 @@ class Table:
         if not isinstance(items, list):
             raise ProblemError(self.child_path(key), f"must be an array of tables, got {_type_name(items)}")
         if len(items) < min_count:
-            raise ProblemError(self.child_path(key), f"needs at least {min_count} {'entry' if min_count == 1 else 'entries'}, got {len(items)}")
+            entries = "entry" if min_count == 1 else "entries"
+            raise ProblemError(self.child_path(key), f"needs at least {min_count} {entries}, got {len(items)}")
+        if len(items) > max_count:
+            raise ProblemError(self.child_path(key), f"has {len(items)} entries, more than {max_count}")
         return [Table(item, f"{self.child_path(key)}[{i}]") for i, item in enumerate(items)]
 
     def finish(self) -> None:
-        """Reject keys that were never read."""
+        """Reject keys that were never read, with a hint of the same meaning and unit dimension."""
         unknown = [k for k in self.data if k not in self._used]
         if unknown:
             key = unknown[0]
-            close = difflib.get_close_matches(key, [k for k in self._used], n=1)
-            hint = f' (did you mean "{close[0]}"?)' if close else ""
+            hint = self._unknown_key_hint(key) if isinstance(key, str) else ""
             raise ProblemError(self.child_path(key), f"unknown key{hint}")
+
+    def _unknown_key_hint(self, key: str) -> str:
+        """`` (did you mean "x"?)`` for a close spelling of a key of the same unit dimension, or
+        what the quantity the key names is measured in; else nothing."""
+        stem, suffix, dimensions = split_unit(key)
+        quantities = {n: d for n, d in self._asked.items() if d is not None}
+        # a known quantity written in a unit of another dimension (or a dimensionless one with one)
+        named = quantities.get(stem) if suffix else None
+        if suffix and named is not None and named not in dimensions:
+            units = " and ".join(s for s in UNITS[named] if s)
+            what = "is dimensionless: write it without a unit suffix" if named == "dimensionless" else \
+                f"is {_dimension_word(named)}: its units are {units}"
+            return f" ({suffix} is a unit of {_dimension_list(dimensions)}, but {stem} {what})"
+        if suffix:   # a close spelling of a quantity of the same dimension, in the unit written
+            same = [n for n, d in quantities.items() if d in dimensions]
+            close = difflib.get_close_matches(stem, same, n=1, cutoff=0.8)
+            if close:
+                return f' (did you mean "{key_for(close[0], suffix)}"?)'
+            return ""
+        # no unit suffix: any key of the table, as spelt, quantities in each of their units
+        if key in quantities and quantities[key] != "dimensionless":
+            return (f" ({key} is {_dimension_word(quantities[key])}: write "
+                    + " or ".join(spellings(key, quantities[key])) + ")")
+        known = [n for n, d in self._asked.items() if d is None]
+        known += [k for n, d in quantities.items() for k in spellings(n, d)]
+        close = difflib.get_close_matches(key, known, n=1, cutoff=0.8)
+        return f' (did you mean "{close[0]}"?)' if close else ""
+
+
+def _dimension_word(dimension: str) -> str:
+    return DIMENSION_WORDS.get(dimension, dimension)
+
+
+def _dimension_list(dimensions: Iterable[str]) -> str:
+    return " or ".join(_dimension_word(d).removeprefix("a ").removeprefix("an ") for d in dimensions)
 
 
 def si_unit(dimension: str) -> str:

@@ -9,7 +9,6 @@ path and the rule, e.g. ``vehicle.stages[1].propellant_mass_kg: 9000 kg exceeds 
 from __future__ import annotations
 
 import math
-import tomllib
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
@@ -24,6 +23,13 @@ from ..models.vehicle import Jettisonable, PropulsiveElement, Vehicle
 from ..transcription import TRANSCRIPTIONS
 from ._reader import Table, format_quantity
 from .fingerprint import mission_fingerprint
+from .limits import (
+    MAX_ELEMENTS,
+    MAX_INTERVALS_PER_PHASE,
+    MAX_PHASES,
+    excerpt,
+    size_problem,
+)
 from .objectives import OBJECTIVES
 from .settings import (
     DISPERSION_QUANTITIES,
@@ -37,6 +43,7 @@ from .settings import (
     SolverSettings,
     VerificationSettings,
 )
+from .source import read_mission_file
 from .targets import TARGET_KINDS, Target
 
 ATMOSPHERES = ("us76", "exponential", "none")
@@ -44,6 +51,13 @@ AERO_MODELS = ("table", "constant-drag", "none")
 
 #: relative slack when comparing planned burn time with the propellant on board
 _BURN_SLACK = 1e-6
+#: longest burn of a stage or booster, s: 27.8 h (no ascent burns longer; it bounds the NLP's time
+#: scale, and keeps a typo such as 9.2e18 s from passing as an engine of negligible thrust)
+MAX_BURN_TIME = 1e5
+#: largest specific impulse, s: above every rocket engine flown, electric propulsion included
+MAX_ISP = 10000.0
+#: launch sites closer to a pole than this (deg of latitude) have no defined azimuth
+POLE_LATITUDE_DEG = 89.99
 
 
 @dataclass(frozen=True)
@@ -69,23 +83,16 @@ class MissionProblem:
 
     # -- loading -----------------------------------------------------------------------
     @classmethod
-    def from_toml(cls, path: str | Path) -> "MissionProblem":
+    def from_toml(cls, path: str | Path) -> MissionProblem:
         path = Path(path)
-        try:
-            text = path.read_text(encoding="utf-8")
-        except OSError as exc:
-            raise ProblemError("", f"cannot read mission file {path}: {exc.strerror or exc}") from None
-        except UnicodeDecodeError as exc:   # a ValueError, not an OSError
-            raise ProblemError("", f"cannot read mission file {path}: not UTF-8 text ({exc.reason} "
-                                   f"at byte {exc.start})") from None
-        try:
-            data = tomllib.loads(text)
-        except tomllib.TOMLDecodeError as exc:
-            raise ProblemError("", f"{path}: not valid TOML ({exc})") from None
+        data = read_mission_file(path)     # size, encoding and nesting checked before parsing
         return cls.from_dict(data, source_file=str(path))
 
     @classmethod
-    def from_dict(cls, data: dict, source_file: str | None = None) -> "MissionProblem":
+    def from_dict(cls, data: dict, source_file: str | None = None) -> MissionProblem:
+        too_big = size_problem(data)      # first: the fingerprint walks the data recursively
+        if too_big:
+            raise ProblemError(*too_big)
         problem = _build_problem(Table(data, ""), source_file)
         return replace(problem, fingerprint=mission_fingerprint(data, source_file))
 
@@ -165,14 +172,14 @@ def _is_element(vehicle: Vehicle, name: str) -> bool:
 
 def _build_problem(root: Table, source_file: str | None) -> MissionProblem:
     name = root.string("name", default=Path(source_file).stem if source_file else "mission")
-    description = root.string("description", default="")
+    description = root.text("description", default="")
     earth, atmosphere, atmosphere_kind = _read_environment(root.table("environment"))
     site = _read_launch_site(root.table("launch_site"))
     if earth.model_spec.uniform_gravity:   # its vertical is the launch site's
         up = earth.local_up(site.latitude, site.longitude)
         earth = earth.with_flat_reference([float(u) for u in up.full().ravel()])
     vehicle, reserve_keys = _read_vehicle(root.table("vehicle"), source_file)
-    phases = _read_phases(root.tables("phases", min_count=1), vehicle)
+    phases = _read_phases(root.tables("phases", min_count=1, max_count=MAX_PHASES), vehicle)
     _check_reserves(vehicle, phases, reserve_keys)
     target = _read_target(root.table("target"), earth, site)
     objective = _read_objective(root.table("objective"), target)
@@ -188,6 +195,10 @@ def _build_problem(root: Table, source_file: str | None) -> MissionProblem:
                              verification, dispersions)
     _check_liftoff_thrust(problem)
     if site.azimuth is None and target.inclination is None:
+        if abs(math.degrees(site.latitude)) > POLE_LATITUDE_DEG:
+            raise ProblemError("target.inclination_deg",
+                               "is required for a launch from a pole (the launch plane must come from "
+                               "the inclination: an azimuth is undefined there)")
         raise ProblemError("launch_site.azimuth_deg",
                            "is required when the target sets no inclination (the launch plane "
                            "must come from one or the other)")
@@ -204,6 +215,7 @@ def _read_environment(env: Table) -> tuple[Earth, Any, str]:
     radius = env.quantity("radius", "length", default=defaults.radius, minimum=1e3, maximum=1e8)
     if spec.rotates:
         rotation = env.quantity("rotation_rate", "angular_rate", default=defaults.rotation_rate, minimum=0.0)
+        _check_rotation(env, rotation, mu, radius)
     else:
         rotation = 0.0
         if env.has_quantity("rotation_rate", "angular_rate"):
@@ -225,7 +237,9 @@ def _read_environment(env: Table) -> tuple[Earth, Any, str]:
     kind = env.string("atmosphere", default="us76", choices=ATMOSPHERES)
     params = {}
     if kind == "exponential":
-        params["sea_level_density"] = env.quantity("sea_level_density", "density", minimum=0.0)
+        # at most 1000 kg/m^3: a gas denser than liquid water is no atmosphere (Venus's is 65)
+        params["sea_level_density"] = env.quantity("sea_level_density", "density", minimum=0.0,
+                                                   maximum=1000.0, why="denser than liquid water")
         params["scale_height"] = env.quantity("scale_height", "length", positive=True)
     env.finish()
     try:
@@ -245,6 +259,12 @@ def _read_launch_site(site: Table) -> LaunchSite:
     if rise > 0 and attitude != "vertical":
         raise ProblemError(site.quantity_key("vertical_rise_time", "time")[0],
                            'a vertical rise needs liftoff_attitude = "vertical"')
+    if azimuth is not None and abs(math.degrees(latitude)) > POLE_LATITUDE_DEG:
+        raise ProblemError(site.quantity_key("azimuth", "angle")[0],
+                           f"a launch azimuth is undefined at a pole (|latitude| above "
+                           f"{POLE_LATITUDE_DEG:g} deg: every direction points "
+                           f"{'south' if latitude > 0 else 'north'}); remove it and give the target's "
+                           f"inclination_deg (90 deg from a pole)")
     yaw_steering = site.boolean("yaw_steering", default=azimuth is None)
     if yaw_steering and azimuth is not None:
         raise ProblemError(site.child_path("yaw_steering"),
@@ -262,12 +282,24 @@ def _read_engine(table: Table, propellant_mass: float) -> Engine:
     if sum(given.values()) != 2:
         raise ProblemError(table.path, "give exactly two of vacuum_thrust_kN (or _N), isp_s and burn_time_s")
     thrust = table.quantity("vacuum_thrust", "force", default=None, positive=True)
-    isp = table.quantity("isp", "time", default=None, positive=True, maximum=10000.0)
-    burn = table.quantity("burn_time", "time", default=None, positive=True)
+    isp = table.quantity("isp", "time", default=None, positive=True, maximum=MAX_ISP,
+                         why="above every rocket engine, electric propulsion included")
+    burn = table.quantity("burn_time", "time", default=None, positive=True, maximum=MAX_BURN_TIME,
+                          why="27.8 h: no ascent burns that long")
     if thrust is None:
         thrust = constants.G0 * isp * propellant_mass / burn
     elif isp is None:
         isp = thrust * burn / (constants.G0 * propellant_mass)
+        if isp > MAX_ISP:
+            raise ProblemError(table.path, f"vacuum thrust x burn time / (g0 x propellant mass) gives Isp = "
+                                           f"{isp:.6g} s, above the {MAX_ISP:g} s of any rocket engine "
+                                           f"(electric propulsion included)")
+    else:
+        burn = constants.G0 * isp * propellant_mass / thrust
+        if burn > MAX_BURN_TIME:
+            raise ProblemError(table.path, f"g0 x Isp x propellant mass / vacuum thrust gives a burn time of "
+                                           f"{burn:.6g} s, longer than {MAX_BURN_TIME:g} s (27.8 h): the "
+                                           f"thrust is too small for the propellant")
     exit_area = table.quantity("exit_area", "area", default=0.0, minimum=0.0)
     throttle_min = table.quantity("throttle_min", "dimensionless", default=1.0, positive=True, maximum=1.0)
     throttle_max = table.quantity("throttle_max", "dimensionless", default=1.0, positive=True, maximum=1.0)
@@ -283,7 +315,7 @@ def _read_engine(table: Table, propellant_mass: float) -> Engine:
 
 
 def _read_element(table: Table, kind: str) -> PropulsiveElement:
-    name = table.string("name")
+    name = table.name()
     count = table.integer("count", default=1, minimum=1, maximum=64) if kind == "booster" else 1
     propellant = table.quantity("propellant_mass", "mass", positive=True)
     has_wet = table.has_quantity("mass", "mass")
@@ -319,16 +351,16 @@ def _read_vehicle(table: Table, source_file: str | None) -> tuple[Vehicle, dict[
     payload = table.quantity("payload_mass", "mass", minimum=0.0)
     reference_area = table.quantity("reference_area", "area", positive=True)
     diameter = table.quantity("diameter", "length", default=None, positive=True)
-    element_tables = {"stage": table.tables("stages", min_count=1),
-                      "booster": table.tables("boosters", required=False)}
+    element_tables = {"stage": table.tables("stages", min_count=1, max_count=MAX_ELEMENTS),
+                      "booster": table.tables("boosters", required=False, max_count=MAX_ELEMENTS)}
     stages = tuple(_read_element(t, "stage") for t in element_tables["stage"])
     boosters = tuple(_read_element(t, "booster") for t in element_tables["booster"])
     reserve_keys = {e.name: t.quantity_key("propellant_reserve", "mass")[0]
                     for e, t in zip(stages + boosters, element_tables["stage"] + element_tables["booster"])
                     if t.has_quantity("propellant_reserve", "mass")}
     jettisonables = []
-    for t in table.tables("jettisonables", required=False):
-        jettisonables.append(Jettisonable(t.string("name"), t.quantity("mass", "mass", positive=True)))
+    for t in table.tables("jettisonables", required=False, max_count=MAX_ELEMENTS):
+        jettisonables.append(Jettisonable(t.name(), t.quantity("mass", "mass", positive=True)))
         t.finish()
     names: dict[str, str] = {}
     for group, items in (("stages", stages), ("boosters", boosters), ("jettisonables", jettisonables)):
@@ -353,7 +385,7 @@ def _read_aero(table: Table | None, reference_area: float, diameter: float | Non
         params["drag_coefficient"] = table.quantity("drag_coefficient", "dimensionless", minimum=0.0, maximum=10.0)
         params["reference_area"] = reference_area
     elif kind == "table":
-        name = table.string("table", default="generic_slender_launcher")
+        name = table.path_string("table", default="generic_slender_launcher")
         if name.endswith(".csv") and source_file:
             name = str((Path(source_file).parent / name).resolve())
         params["table"] = name
@@ -377,22 +409,23 @@ def _read_phases(tables: list[Table], vehicle: Vehicle) -> tuple[Phase, ...]:
     seen_names: set[str] = set()
     element_names = {e.name for e in vehicle.elements}
     for index, t in enumerate(tables):
-        name = t.string("name")
+        name = t.name()
         if name in seen_names:
             raise ProblemError(t.child_path("name"), f'"{name}" is already the name of another phase')
         seen_names.add(name)
         kind = t.string("kind", choices=("burn", "coast"))
-        burning = t.string_list("burning", default=()) if kind == "burn" else ()
+        burning = t.string_list("burning", default=(), max_items=MAX_ELEMENTS) if kind == "burn" else ()
         if kind == "coast" and t.has("burning"):
             raise ProblemError(t.child_path("burning"), "a coast burns nothing; remove the key or use kind = \"burn\"")
         if kind == "burn" and not burning:
             raise ProblemError(t.child_path("burning"), "a burn must list at least one stage or booster group")
         for item in burning:
             if burning.count(item) > 1:
-                raise ProblemError(t.child_path("burning"), f'"{item}" is listed twice')
+                raise ProblemError(t.child_path("burning"), f'{excerpt(item)} is listed twice')
             if item not in element_names:
+                known = ", ".join(sorted(element_names))
                 raise ProblemError(t.child_path("burning"),
-                                   f'"{item}" is not a stage or booster (known: {", ".join(sorted(element_names))})')
+                                   f"{excerpt(item)} is not a stage or booster (known: {known})")
             if item in jettisoned_in:
                 raise ProblemError(t.child_path("burning"),
                                    f'"{item}" was jettisoned at the end of phases[{jettisoned_in[item]}]')
@@ -409,13 +442,13 @@ def _read_phases(tables: list[Table], vehicle: Vehicle) -> tuple[Phase, ...]:
             if low > high:
                 raise ProblemError(t.quantity_key("min_duration", "time")[0],
                                    f"{low:g} s exceeds max_duration {high:g} s")
-        jettison = t.string_list("jettison", default=())
+        jettison = t.string_list("jettison", default=(), max_items=3 * MAX_ELEMENTS)
         for item in jettison:
             if jettison.count(item) > 1:
-                raise ProblemError(t.child_path("jettison"), f'"{item}" is listed twice')
+                raise ProblemError(t.child_path("jettison"), f'{excerpt(item)} is listed twice')
             if item not in vehicle.names:
                 raise ProblemError(t.child_path("jettison"),
-                                   f'"{item}" is not part of the vehicle (known: {", ".join(vehicle.names)})')
+                                   f'{excerpt(item)} is not part of the vehicle (known: {", ".join(vehicle.names)})')
             if item in jettisoned_in:
                 raise ProblemError(t.child_path("jettison"),
                                    f'"{item}" was already jettisoned at the end of phases[{jettisoned_in[item]}]')
@@ -498,7 +531,8 @@ def _read_path_limits(t: Table) -> PathLimits:
 def _read_solver(t: Table) -> SolverSettings:
     settings = SolverSettings(
         transcription=t.string("transcription", default="hermite-simpson", choices=TRANSCRIPTIONS),
-        intervals_per_phase=t.integer("intervals_per_phase", default=20, minimum=2, maximum=2000),
+        intervals_per_phase=t.integer("intervals_per_phase", default=20, minimum=2,
+                                      maximum=MAX_INTERVALS_PER_PHASE),
         radau_degree=t.integer("radau_degree", default=3, minimum=1, maximum=9),
         tolerance=t.quantity("tolerance", "dimensionless", default=1e-8, positive=True, maximum=1e-2),
         max_iterations=t.integer("max_iterations", default=1000, minimum=1, maximum=100000),
@@ -561,6 +595,18 @@ def _read_dispersions(t: Table | None) -> Dispersions:
         entries.append(Dispersion(name, distribution, spread, mean))
     t.finish()
     return Dispersions(tuple(entries))
+
+
+def _check_rotation(env: Table, rotation: float, mu: float, radius: float) -> None:
+    """Below the breakup rate sqrt(mu / R^3): faster, the equator moves at more than the circular
+    orbit speed sqrt(mu / R) at the surface, and gravity cannot hold the body (or the pad) together."""
+    breakup = math.sqrt(mu / radius ** 3)
+    if rotation >= breakup:
+        key, unit = env.quantity_key("rotation_rate", "angular_rate")
+        raise ProblemError(key, f"{format_quantity(rotation, 'angular_rate', unit)} is not below the breakup "
+                                f"rate sqrt(mu/R^3) = {format_quantity(breakup, 'angular_rate', unit)} of this "
+                                f"body: its equator would move faster than a circular orbit at its surface, "
+                                f"so gravity could not hold it together")
 
 
 def _check_liftoff_thrust(problem: MissionProblem) -> None:

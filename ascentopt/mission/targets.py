@@ -38,6 +38,8 @@ if TYPE_CHECKING:
 
 #: lowest perigee (and insertion) altitude a target may have, m
 MIN_PERIGEE_ALTITUDE = 80e3
+#: rad by which a target's flight-path angle may exceed what its orbit allows (1e-6 deg: rounding)
+_FPA_SLACK = math.radians(1e-6)
 
 #: one insertion condition: (label in mission terms, residual that vanishes on the target)
 Residual = tuple[str, Any]
@@ -96,6 +98,8 @@ class TargetKind:
         if insertion_radius is not None and not perigee * (1 - 1e-12) <= insertion_radius <= apogee * (1 + 1e-12):
             raise ProblemError(t.quantity_key("insertion_altitude", "length")[0],
                                "must lie between the perigee and apogee altitudes")
+        if fpa is not None:
+            self._check_flight_path_angle(t, fpa, perigee, apogee, insertion_radius)
         if inclination is not None:
             _check_reachable(t, inclination, site.latitude)
         t.finish()
@@ -109,6 +113,34 @@ class TargetKind:
         if self.orients_orbit and (raan is None or argp is None):
             raise ProblemError(t.child_path("raan_deg" if raan is None else "argument_of_perigee_deg"),
                                f'is required for kind = "{self.name}"')
+
+    def _check_flight_path_angle(self, t: Table, fpa: float, perigee: float, apogee: float,
+                                 insertion_radius: float | None) -> None:
+        """The flight-path angle an orbit can have: 0 on a circular orbit and at an apsis, at most
+        atan(e / sqrt(1 - e^2)) in size on an ellipse, and +-gamma(r) at a given insertion radius
+        r, from cos gamma = h / (r v) (vis-viva and h^2 = mu a (1 - e^2); mu cancels)."""
+        key = t.quantity_key("flight_path_angle", "angle")[0]
+        shown = f"{math.degrees(fpa):g} deg"
+        if self.fixes_flight_path_angle:
+            if fpa != 0.0:
+                raise ProblemError(key, f"{shown} on a {self.name} target: a circular orbit is horizontal "
+                                        f"everywhere (flight-path angle 0); remove flight_path_angle")
+            return
+        a = 0.5 * (perigee + apogee)
+        e = (apogee - perigee) / (apogee + perigee)
+        steepest = math.atan2(e, math.sqrt(1.0 - e * e))
+        if abs(fpa) > steepest + _FPA_SLACK:
+            raise ProblemError(key, f"{shown}: an orbit of eccentricity {e:.6g} never flies steeper than "
+                                    f"atan(e/sqrt(1-e^2)) = {math.degrees(steepest):.6g} deg")
+        if insertion_radius is None:
+            return
+        r = insertion_radius
+        cos_gamma = math.sqrt(max(a * a * (1 - e * e) / (r * (2 * a - r)), 0.0))
+        gamma = math.acos(min(cos_gamma, 1.0))
+        if abs(abs(fpa) - gamma) > _FPA_SLACK:
+            where = "an insertion at an apsis, where every orbit is horizontal" if gamma < _FPA_SLACK else \
+                f"insertion_altitude, where this orbit flies at +-{math.degrees(gamma):.6g} deg"
+            raise ProblemError(key, f"{shown} contradicts {where}; give one of the two")
 
     # -- the NLP ----------------------------------------------------------------------------------
     def orbit_residuals(self, target: Target, r, v, length: float) -> list[Residual]:
