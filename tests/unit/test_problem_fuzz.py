@@ -25,12 +25,13 @@ from pathlib import Path
 
 import pytest
 
-import ascentopt.mission.problem as problem_module
+import ascentopt.mission.vehicle_reader as vehicle_reader_module
 from ascentopt.errors import ProblemError
 from ascentopt.mission.objectives import OBJECTIVES
-from ascentopt.mission.problem import AERO_MODELS, ATMOSPHERES, MissionProblem
+from ascentopt.mission.problem import ATMOSPHERES, MissionProblem
 from ascentopt.mission.summary import summarize
 from ascentopt.mission.targets import TARGET_KINDS
+from ascentopt.mission.vehicle_reader import AERO_MODELS
 from ascentopt.models.earth import EARTH_MODELS
 from ascentopt.transcription import TRANSCRIPTIONS
 
@@ -81,7 +82,7 @@ def _cached_aero(monkeypatch):
     """Building the generic aero table (a CasADi interpolant, ~15 ms) dominates a load; memoise
     successful builds by their (hashable) arguments so 2400 loads stay fast. Failures are not
     cached, so every invalid aero description still reaches the real ``make_aero``."""
-    real = problem_module.make_aero
+    real = vehicle_reader_module.make_aero
 
     @functools.cache
     def cached(kind, items):
@@ -95,7 +96,7 @@ def _cached_aero(monkeypatch):
             return real(kind, **params)
         return cached(kind, key)
 
-    monkeypatch.setattr(problem_module, "make_aero", make_aero)
+    monkeypatch.setattr(vehicle_reader_module, "make_aero", make_aero)
 
 
 # -- walking a mission dict -------------------------------------------------------------------
