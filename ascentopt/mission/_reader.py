@@ -84,13 +84,14 @@ class Table:
             for key in unknown:
                 stem, suffix, dimensions = split_unit(key)
                 if stem == name and suffix:
+                    found = f'; found unknown key "{key_text(key)}", but '
                     if dimension == "dimensionless":
-                        return f"; found {key_text(key)}, but {name} is dimensionless: no unit suffix"
-                    return (f"; found {key_text(key)}, but {suffix} is a unit of "
-                            f"{_dimension_list(dimensions)}, not of {_dimension_list([dimension])}")
+                        return found + f"{name} is dimensionless (no unit suffix)"
+                    return found + (f"{suffix} is a unit of {_dimension_list(dimensions)}, not of "
+                                    f"{_dimension_list([dimension])}")
         plain = [k for k in unknown if not split_unit(k)[1]]
-        close = difflib.get_close_matches(name, plain, n=1, cutoff=0.7)
-        return f'; found unknown key "{key_text(close[0])}"' if close else ""
+        close = next((k for k in plain if k.startswith(name + "_")), None) or _closest(name, plain)
+        return f'; found unknown key "{key_text(close)}"' if close else ""
 
     # -- plain values -------------------------------------------------------------------
     def _get(self, key: str, default: Any) -> Any:
@@ -275,19 +276,42 @@ class Table:
                 f"is {_dimension_word(named)}: its units are {units}"
             return f" ({suffix} is a unit of {_dimension_list(dimensions)}, but {stem} {what})"
         if suffix:   # a close spelling of a quantity of the same dimension, in the unit written
-            same = [n for n, d in quantities.items() if d in dimensions]
-            close = difflib.get_close_matches(stem, same, n=1, cutoff=0.8)
-            if close:
-                return f' (did you mean "{key_for(close[0], suffix)}"?)'
-            return ""
+            same = _closest(stem, [n for n, d in quantities.items() if d in dimensions])
+            return f' (did you mean "{key_for(same, suffix)}"?)' if same else ""
         # no unit suffix: any key of the table, as spelt, quantities in each of their units
         if key in quantities and quantities[key] != "dimensionless":
             return (f" ({key} is {_dimension_word(quantities[key])}: write "
                     + " or ".join(spellings(key, quantities[key])) + ")")
         known = [n for n, d in self._asked.items() if d is None]
         known += [k for n, d in quantities.items() for k in spellings(n, d)]
-        close = difflib.get_close_matches(key, known, n=1, cutoff=0.8)
-        return f' (did you mean "{close[0]}"?)' if close else ""
+        close = _closest(key, known)
+        return f' (did you mean "{close}"?)' if close else ""
+
+
+def _same_meaning(written: str, known: str) -> bool:
+    """``written`` is a misspelling of ``known``, not another word: word by word (split at ``_``)
+    they differ in at most one word, and that one closely (``max_yaw_rat`` is ``max_yaw_rate``;
+    ``max_yaw_rate`` is not ``max_pitch_rate``, nor ``max_altitude`` ``min_altitude``); or they
+    are the same letters with the underscores elsewhere (``max_yaw_rate_degs``)."""
+    a, b = written.split("_"), known.split("_")
+    if len(a) == len(b):
+        differ = [(x, y) for x, y in zip(a, b) if x != y]
+        return len(differ) == 1 and (difflib.SequenceMatcher(None, *differ[0]).ratio() >= 0.75
+                                     or _swapped(*differ[0]))
+    return written.replace("_", "") == known.replace("_", "")
+
+
+def _swapped(a: str, b: str) -> bool:
+    """``a`` is ``b`` with two neighbouring letters swapped (``ips``, ``isp``)."""
+    at = [i for i, (x, y) in enumerate(zip(a, b)) if x != y]
+    return len(a) == len(b) and len(at) == 2 and at[1] == at[0] + 1 and a[at[0]] == b[at[1]] \
+        and a[at[1]] == b[at[0]]
+
+
+def _closest(written: str, candidates: Iterable[str]) -> str | None:
+    """The candidate ``written`` most probably misspells (:func:`_same_meaning`), else ``None``."""
+    close = [c for c in candidates if _same_meaning(written, c)]
+    return max(close, key=lambda c: difflib.SequenceMatcher(None, written, c).ratio(), default=None)
 
 
 def _dimension_word(dimension: str) -> str:

@@ -57,6 +57,8 @@ def name_problem(value: str) -> str | None:
 
 
 def _char(c: str) -> str:
+    if c == '"':
+        return "a double quote"
     if c.isprintable() and c != " ":
         return f'"{c}"'
     return f"the character U+{ord(c):04X}"
@@ -85,6 +87,15 @@ _BARE_KEY = re.compile(rf"[A-Za-z0-9_-]{{1,{EXCERPT}}}")
 def key_text(key: str) -> str:
     """A table key as a key path shows it: bare when TOML would write it bare, else quoted and cut."""
     return key if _BARE_KEY.fullmatch(key) else excerpt(key)
+
+
+def quoting_short(message: str, value: str | None, limit: int = 80) -> str:
+    """``message`` (another module's, which quotes ``value`` in full) with ``value`` cut to its
+    first and last characters, ``limit`` in all, when it is longer (a path keeps its file name)."""
+    if value is None or len(value) <= limit:
+        return message
+    head = limit // 2
+    return message.replace(value, f"{value[:head]}...{value[-(limit - head - 3):]}")
 
 
 def show_int(value: int) -> str:

@@ -17,8 +17,8 @@ from pathlib import Path
 from ..errors import ProblemError
 from .limits import MAX_DEPTH, MAX_FILE_BYTES, excerpt
 
-#: where to look next while scanning brackets: a bracket, a string opening or a comment
-_INTERESTING = re.compile(r"""[\[\]{}#"']""")
+#: where to look next while scanning: a bracket, a string opening, a comment, a dot, a key's end
+_INTERESTING = re.compile(r"""[\[\]{}#"'.=,\n]""")
 _BASIC = re.compile(r'(?:[^"\\\n]|\\.)*"')
 _LITERAL = re.compile(r"[^'\n]*'")
 _ML_BASIC = re.compile(r'(?:[^"\\]|\\.|"(?!""))*"""', re.DOTALL)
@@ -56,16 +56,22 @@ def decode(raw: bytes, path: Path) -> str:
 
 
 def nesting_depth(text: str, limit: int = MAX_DEPTH) -> tuple[int, int] | None:
-    """(line, depth) where the brackets of ``text`` (arrays, inline tables, table headers) first
-    nest deeper than ``limit``, else ``None``. Strings and comments are skipped; malformed text
-    ends the scan early (``tomllib`` then reports it)."""
-    depth = 0
+    """(line, depth) where ``text`` first nests deeper than ``limit``, else ``None``: brackets
+    (arrays, inline tables, table headers) and dotted keys (``a.b.c = 1`` nests three tables;
+    ``tomllib`` takes time quadratic in their number: 50,000 dots took 70 s). Strings and comments
+    are skipped; malformed text ends the scan early (``tomllib`` then reports it)."""
+    depth = dots = 0
     pos = 0
     while True:
         match = _INTERESTING.search(text, pos)
         if match is None:
             return None
         char, pos = match.group(), match.end()
+        if char == ".":           # a key's dot, or a float's or a time's (one per value)
+            dots += 1
+            if dots > limit:
+                return text.count("\n", 0, pos) + 1, dots + 1
+            continue
         if char in "[{":
             depth += 1
             if depth > limit:
@@ -77,7 +83,7 @@ def nesting_depth(text: str, limit: int = MAX_DEPTH) -> tuple[int, int] | None:
             if end < 0:
                 return None
             pos = end + 1
-        else:
+        elif char in "\"'":
             triple = text.startswith(char * 2, pos)
             pattern = (_ML_BASIC if char == '"' else _ML_LITERAL) if triple else \
                 (_BASIC if char == '"' else _LITERAL)
@@ -88,14 +94,16 @@ def nesting_depth(text: str, limit: int = MAX_DEPTH) -> tuple[int, int] | None:
             for _ in range(2 if triple else 0):     # """a"""" is 'a"': two more quotes may close it
                 if text.startswith(char, pos):
                     pos += 1
+            continue                                # a quoted key may go on: "a"."b"
+        dots = 0                                    # =, comma, newline, bracket: a key ends
 
 
 def parse(text: str, path: Path) -> dict:
     """``tomllib.loads(text)``, its failures as :class:`ProblemError`."""
     deep = nesting_depth(text)
     if deep is not None:
-        raise ProblemError("", f"{_shown(path)}: line {deep[0]}: arrays or tables nested more than "
-                               f"{MAX_DEPTH} deep (the shipped missions need 2)")
+        raise ProblemError("", f"{_shown(path)}: line {deep[0]}: arrays, tables or dotted keys nested "
+                               f"more than {MAX_DEPTH} deep (the shipped missions need 2)")
     try:
         return tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:

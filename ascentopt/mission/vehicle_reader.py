@@ -17,7 +17,7 @@ from ..models.aero import make_aero
 from ..models.propulsion import Engine
 from ..models.vehicle import Jettisonable, PropulsiveElement, Vehicle
 from ._reader import Table, format_quantity
-from .limits import MAX_ELEMENTS
+from .limits import MAX_ELEMENTS, quoting_short
 
 AERO_MODELS = ("table", "constant-drag", "none")
 
@@ -152,5 +152,5 @@ def _read_aero(table: Table | None, reference_area: float, diameter: float | Non
     table.finish()
     try:
         return make_aero(kind, **params)
-    except (ModelError, OSError) as exc:
-        raise ProblemError(table.path, str(exc)) from None
+    except (ModelError, OSError) as exc:    # the message quotes the table's path: cut it short
+        raise ProblemError(table.path, quoting_short(str(exc), params.get("table"))) from None
