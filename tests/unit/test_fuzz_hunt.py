@@ -82,7 +82,7 @@ def run_cli(argv: list[str]) -> tuple[int | None, str, str, str | None]:
             rc = cli.main(argv)
     except SystemExit as exc:           # argparse
         rc = exc.code if isinstance(exc.code, int) else 2
-    except BaseException as exc:  # noqa: BLE001 - an escaping exception is what the hunt looks for
+    except BaseException as exc:       # an escaping exception is what the hunt looks for
         if isinstance(exc, KeyboardInterrupt):
             raise
         last = traceback.format_exception(exc)[-2].strip().splitlines()[0]
@@ -376,34 +376,39 @@ def _thesis() -> str:
     return (REPO / "problems" / "thesis_300km.toml").read_text()
 
 
+def _sub(old: str, new: str):
+    return lambda text: text.replace(old, new)
+
+
+PAYLOAD = "payload_mass_kg = 30.0"
+PHASE = 'name = "stage 1 burn"'
+NESTED = "line 29: arrays, tables or dotted keys nested more than 10 deep"
+
 REPRODUCERS = {
-    "integer of 5000 digits": (lambda t: t.replace("payload_mass_kg = 30.0", "payload_mass_kg = " + "9" * 5000),
+    "integer of 5000 digits": (_sub(PAYLOAD, "payload_mass_kg = " + "9" * 5000),
                                "line 29: an integer of more than 4300 digits"),
-    "array nested 500 deep": (lambda t: t.replace("payload_mass_kg = 30.0", "payload_mass_kg = " + "[" * 500 + "]" * 500),
-                              "line 29: arrays, tables or dotted keys nested more than 10 deep"),
-    "inline table nested 500 deep": (lambda t: t.replace("payload_mass_kg = 30.0",
-                                                         "payload_mass_kg = " + "{a=" * 500 + "1" + "}" * 500),
-                                     "line 29: arrays, tables or dotted keys nested more than 10 deep"),
+    "array nested 500 deep": (_sub(PAYLOAD, "payload_mass_kg = " + "[" * 500 + "]" * 500), NESTED),
+    "inline table nested 500 deep": (_sub(PAYLOAD, "payload_mass_kg = " + "{a=" * 500 + "1" + "}" * 500), NESTED),
     "dotted key 50000 deep": (lambda t: "a" + ".a" * 50000 + " = 1\n" + t,
                               "line 1: arrays, tables or dotted keys nested more than 10 deep"),
-    "phase name of 2,000,000 characters": (lambda t: t.replace('name = "stage 1 burn"', 'name = "' + "x" * 2_000_000 + '"'),
+    "phase name of 2,000,000 characters": (_sub(PHASE, 'name = "' + "x" * 2_000_000 + '"'),
                                            "larger than 1000000 bytes"),
-    "phase name of 900,000 characters": (lambda t: t.replace('name = "stage 1 burn"', 'name = "' + "x" * 900_000 + '"'),
-                                         'phases[0].name: "xxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxx..." (900000 characters) '
+    "phase name of 900,000 characters": (_sub(PHASE, 'name = "' + "x" * 900_000 + '"'),
+                                         'phases[0].name: "' + "x" * 40 + '..." (900000 characters) '
                                          "is longer than 4096 characters"),
-    "stage named stage [1]": (lambda t: t.replace('"stage 1"', '"stage [1]"'),
+    "stage named stage [1]": (_sub('"stage 1"', '"stage [1]"'),
                               'vehicle.stages[0].name: "stage [1]" contains "["; a name has 1 to 64 characters'),
-    "max_yaw_rate_deg": (lambda t: t.replace("max_yaw_rate_deg_s = 5.0", "max_yaw_rate_deg = 5.0"),
+    "max_yaw_rate_deg": (_sub("max_yaw_rate_deg_s = 5.0", "max_yaw_rate_deg = 5.0"),
                          "path_limits.max_yaw_rate_deg: unknown key (deg is a unit of angle, but max_yaw_rate is "
                          "an angular rate: its units are deg_s and rad_s)"),
-    "rotation rate 1000 rad/s": (lambda t: t.replace("[environment]", "[environment]\nrotation_rate_rad_s = 1000.0"),
+    "rotation rate 1000 rad/s": (_sub("[environment]", "[environment]\nrotation_rate_rad_s = 1000.0"),
                                  "environment.rotation_rate_rad_s: 1000 rad/s is not below the breakup rate"),
-    "circular target at 45 deg": (lambda t: t.replace('kind = "circular"', 'kind = "circular"\nflight_path_angle_deg = 45.0'),
+    "circular target at 45 deg": (_sub('kind = "circular"', 'kind = "circular"\nflight_path_angle_deg = 45.0'),
                                   "target.flight_path_angle_deg: 45 deg on a circular target: a circular orbit is "
                                   "horizontal everywhere"),
-    "burn time 9.2e18 s": (lambda t: t.replace("isp_s = 250.0, burn_time_s = 100.0", "isp_s = 250.0, burn_time_s = 9.2e18"),
+    "burn time 9.2e18 s": (_sub("isp_s = 250.0, burn_time_s = 100.0", "isp_s = 250.0, burn_time_s = 9.2e18"),
                            "vehicle.stages[2].engine.burn_time_s: must be at most 100000 s, got 9.2e+18"),
-    "fixed azimuth at the pole": (lambda t: t.replace("latitude_deg = 22.4", "latitude_deg = 90.0"),
+    "fixed azimuth at the pole": (_sub("latitude_deg = 22.4", "latitude_deg = 90.0"),
                                   "launch_site.azimuth_deg: a launch azimuth is undefined at a pole"),
 }
 
@@ -519,6 +524,7 @@ def test_accepted_mutations_solve_or_fail_in_mission_terms(index):
     what, data = _accepted_mutations(3)[index]
     problem = MissionProblem.from_dict(data)
     result = solve(problem)               # no exception: that is the first half of the contract
+    print(f"\n{what}: success {result.success}: {result.message}")
     assert isinstance(result.message, str) and result.message, what
     if not result.success:
         # a failure in mission terms: names the insertion conditions or limits it missed
