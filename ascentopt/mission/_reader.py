@@ -16,7 +16,7 @@ import difflib
 import math
 import unicodedata
 from collections.abc import Iterable
-from typing import Any
+from typing import Any, Literal, overload
 
 from ..errors import ProblemError
 from ..units import DIMENSION_WORDS, SI_NAME, UNITS, key_for, spellings, split_unit, to_si
@@ -228,6 +228,12 @@ class Table:
         return self.child_path(key_for(name, next(iter(UNITS[dimension])))), next(iter(UNITS[dimension]))
 
     # -- nested tables ------------------------------------------------------------------
+    @overload
+    def table(self, key: str, required: Literal[True] = True) -> Table: ...
+
+    @overload
+    def table(self, key: str, required: bool) -> Table | None: ...
+
     def table(self, key: str, required: bool = True) -> Table | None:
         self._asked[key] = None
         if key not in self.data:

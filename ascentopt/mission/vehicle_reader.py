@@ -8,6 +8,7 @@ vehicle and following the one name rule (:mod:`.limits`).
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
@@ -117,7 +118,9 @@ def read_vehicle(table: Table, source_file: str | None) -> tuple[Vehicle, dict[s
         jettisonables.append(Jettisonable(t.name(), t.quantity("mass", "mass", positive=True)))
         t.finish()
     names: dict[str, str] = {}
-    for group, items in (("stages", stages), ("boosters", boosters), ("jettisonables", jettisonables)):
+    groups: tuple[tuple[str, Sequence[PropulsiveElement | Jettisonable]], ...] = (
+        ("stages", stages), ("boosters", boosters), ("jettisonables", jettisonables))
+    for group, items in groups:
         for i, item in enumerate(items):
             if item.name in names:
                 raise ProblemError(f"vehicle.{group}[{i}].name",
