@@ -40,7 +40,7 @@ def test_comments_whitespace_order_and_units_do_not_change_it(tmp_path):
 @pytest.mark.parametrize(("old", "new"), [
     ("altitude_km = 300.0", "altitude_km = 300.001"),
     ("altitude_km = 300.0", "altitude_km = 350.0"),
-    ('name = "stage 3 burn"', 'name = "stage 3 burn "'),
+    ('name = "stage 3 burn"', 'name = "stage 3 Burn"'),      # (a trailing space is no name: limits.NAME_RULE)
     ("gimbal_limit_deg = 6.0", "gimbal_limit_deg = 5.0"),
     ("[target]", "[target]\ninclination_deg = 30.0"),
 ])
