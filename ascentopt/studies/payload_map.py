@@ -188,7 +188,7 @@ class ProgressBar:
         if not self.enabled:
             return
         share = done / self.total if self.total else 1.0
-        filled = int(round(self.width * share))
+        filled = round(self.width * share)
         elapsed = time.perf_counter() - self.t0
         text = (f"[{'#' * filled}{'.' * (self.width - filled)}] {done}/{self.total} points, "
                 f"{running} running, {failed} failed, {elapsed:.0f} s" + (f"  {last}" if last else ""))
