@@ -85,19 +85,31 @@ def _cmd_fractions(args) -> int:
 
 
 def _cmd_payload_map(args) -> int:
-    from pathlib import Path
-
-    from ..studies.payload_map import CHECKPOINT, payload_map
+    from ..studies.payload_map import PayloadMapInterrupted, PayloadMapLost, payload_map
     try:
         result = payload_map(load_problem(args.problem), args.altitudes, args.inclinations, args.out,
                              workers=args.workers, scheduler=args.scheduler, progress=not args.no_progress,
                              retry_failed=args.retry_failed)
-    except KeyboardInterrupt:
-        print(f"interrupted: the finished points are in {Path(args.out) / CHECKPOINT}; run the same "
-              f"command again to resume", file=sys.stderr)
+    except PayloadMapInterrupted as exc:     # Ctrl-C or SIGTERM: what finished is in the checkpoint
+        print(f"interrupted ({exc.signal_name}): {_map_kept(exc, args)}", file=sys.stderr)
+        return exc.exit_status
+    except PayloadMapLost as exc:            # the Dask cluster is gone
+        print(f"stopped: {exc.reason}; {_map_kept(exc, args)}", file=sys.stderr)
         return 1
     _report(result, args.out)
     return 0 if result.complete and not result.failed else 1
+
+
+def _map_kept(stopped, args) -> str:
+    """What a stopped payload map kept and the command that resumes it (the same one)."""
+    import shlex
+    command = ["ascentopt", "study", "payload-map", args.problem, "--out", args.out,
+               "--altitudes", ",".join(f"{v:g}" for v in args.altitudes),
+               "--inclinations", ",".join(f"{v:g}" for v in args.inclinations), "--workers", str(args.workers)]
+    command += ["--scheduler", args.scheduler] if args.scheduler else []
+    command += ["--retry-failed"] * bool(args.retry_failed) + ["--no-progress"] * bool(args.no_progress)
+    return (f"{stopped.finished} of {stopped.total} points finished, kept in {stopped.checkpoint}; "
+            f"resume with: {shlex.join(command)}")
 
 
 def _cmd_sensitivities(args) -> int:

@@ -108,11 +108,26 @@ def _montecarlo(problem, args) -> int:
     if not problem.dispersions:
         print(f"note: {args.problem} has no [dispersions] section: every sample is the nominal flight",
               file=sys.stderr)
+    from ..verification.campaign import CampaignInterrupted, CampaignLost, CheckpointError
+    if args.resume and not args.out:
+        raise _BadInput("--resume: needs --out DIR, the folder of the campaign's montecarlo.jsonl")
+    checkpoint = Path(args.out) / "montecarlo.jsonl" if args.out else None
+    if args.resume and not checkpoint.exists():
+        print(f"note: no checkpoint {checkpoint} yet: starting the campaign", file=sys.stderr)
     history, result, problem = _optimum(problem, args.result)
     try:
         outcome = run_montecarlo(problem, result, history=history, runs=args.runs, seed=args.seed,
                                  workers=args.workers, scheduler=args.scheduler,
-                                 payload_mass=args.payload_kg, progress=True)
+                                 payload_mass=args.payload_kg, progress=True, checkpoint=checkpoint,
+                                 resume=args.resume)
+    except CheckpointError as exc:           # another campaign's checkpoint, or one without --resume
+        raise _BadInput(f"--out {args.out}: {exc}") from None
+    except CampaignInterrupted as exc:       # Ctrl-C or SIGTERM: what finished is in the checkpoint
+        print(f"interrupted ({exc.signal_name}): {_kept(exc, args)}", file=sys.stderr)
+        return exc.exit_status
+    except CampaignLost as exc:              # the workers or the Dask cluster are gone
+        print(f"stopped: {exc.reason}; {_kept(exc, args)}", file=sys.stderr)
+        return 1
     except RuntimeError as exc:              # the distributed extra is missing
         raise _BadInput(str(exc)) from None
     except OSError as exc:                   # the scheduler cannot be reached
@@ -131,6 +146,22 @@ def _montecarlo(problem, args) -> int:
     if args.out:
         print("wrote " + ", ".join(str(p) for p in outcome.write(args.out)))
     return 0 if outcome.failures == 0 else 1
+
+
+def _kept(stopped, args) -> str:
+    """What a stopped campaign kept and the exact command that resumes it (one line)."""
+    import shlex
+    if stopped.checkpoint is None:
+        return (f"{stopped.finished} of {stopped.runs} samples had finished and are not kept "
+                "(no --out): run with --out DIR to keep a campaign's samples and resume it")
+    command = ["ascentopt", "montecarlo", args.problem, "--runs", str(args.runs), "--seed", str(args.seed)]
+    for flag, value in (("--workers", args.workers), ("--scheduler", args.scheduler), ("--result", args.result),
+                        ("--payload-kg", args.payload_kg)):
+        if value is not None:
+            command += [flag, str(value)]
+    command += ["--size-reserve"] * bool(args.size_reserve) + ["--out", args.out, "--resume"]
+    return (f"{stopped.finished} of {stopped.runs} samples finished, kept in {stopped.checkpoint}; "
+            f"resume with: {shlex.join(command)}")
 
 
 def add_parsers(subparsers) -> None:
@@ -158,7 +189,11 @@ def add_parsers(subparsers) -> None:
     mc.add_argument("--workers", type=_workers, default=None,
                     help="local worker processes (default: every core)")
     mc.add_argument("--scheduler", help="address of a Dask distributed scheduler (tcp://host:port)")
-    mc.add_argument("--out", help="directory for montecarlo.json and montecarlo.png")
+    mc.add_argument("--out", help="directory for montecarlo.json and montecarlo.png, and the checkpoint "
+                                  "montecarlo.jsonl every finished sample is appended to")
+    mc.add_argument("--resume", action="store_true",
+                    help="continue the campaign in --out DIR/montecarlo.jsonl (same mission, seed and "
+                         "settings; --runs may be larger): fly only the samples not in it")
     mc.add_argument("--result", help="result.json of `ascentopt solve --out` (default: solve)")
     mc.add_argument("--payload-kg", type=_payload, default=None,
                     help="fly this payload instead of the optimum's (a performance reserve)")

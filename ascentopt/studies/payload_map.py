@@ -10,7 +10,7 @@ warm-started from an already solved neighbour on the grid (its attitude re-expre
 launch frame, which turns with the inclination), so the map spreads out from the seed like a
 wavefront and runs as many points at once as the front allows.
 
-Workers: local processes (:class:`concurrent.futures.ProcessPoolExecutor`, ``workers``) or a Dask
+Workers: local processes (:class:`concurrent.futures.ProcessPoolExecutor`, ``workers``, one or more) or a Dask
 cluster (``scheduler`` = its address, e.g. ``tcp://10.0.0.5:8786``; needs ``distributed``).
 
 Dask workers should run one thread each (``dask worker ADDRESS --nthreads 1``, or a LocalCluster
@@ -20,7 +20,14 @@ Resuming: each finished point (solved or not) is appended to ``payload_map.jsonl
 directory as soon as it comes back, its solution to ``warm_starts/`` (a ``.npz`` per point). A
 re-run with the same mission and grid reads them, skips the points already there and warm-starts
 the rest from them; ``retry_failed`` solves the failed ones again. A checkpoint written for another
-mission (its fingerprint differs) is refused rather than mixed in.
+mission (its fingerprint differs) is refused rather than mixed in. A checkpoint line is flushed and
+fsynced as it is written (:func:`ascentopt.checkpoint.append_line`; a torn last line is cut off).
+
+Stopping: SIGINT or SIGTERM ends the map within about a second with :class:`PayloadMapInterrupted`
+(the workers of :mod:`ascentopt.workers` are terminated; a solve a signal cut short is not
+recorded); a Dask cluster that disappears ends it with :class:`PayloadMapLost` (a point whose
+worker is lost is rescheduled, and submitted afresh up to three times). Both carry how many points
+are in the checkpoint; running the same command again resumes.
 """
 
 from __future__ import annotations
@@ -32,14 +39,16 @@ import os
 import socket
 import sys
 import time
-from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
 
+from .. import interrupts
+from ..checkpoint import append_line
 from ..errors import ProblemError
 from ..jsonio import jsonable
+from ..workers import DaskPool, LocalPool, Pool, TaskLost, WorkersLost
 from .common import circular_target, markdown_table, write_outputs
 
 CHECKPOINT = "payload_map.jsonl"
@@ -204,70 +213,36 @@ class ProgressBar:
             self.stream.flush()
 
 
-# -- executors --------------------------------------------------------------------------------------
+# -- workers ------------------------------------------------------------------------------------------
 
-class _InlineFuture:
-    def __init__(self, fn, args, kwargs):
-        self._fn, self._args, self._kwargs = fn, args, kwargs
+class PayloadMapInterrupted(interrupts.Interrupted):
+    """SIGINT or SIGTERM stopped the map; ``finished`` of ``total`` points are in ``checkpoint``."""
 
-    def result(self):
-        return self._fn(*self._args, **self._kwargs)
-
-
-class _Inline:
-    """workers=1 without a scheduler: solve in this process, one at a time."""
-
-    capacity = 1
-
-    def submit(self, fn, *args, **kwargs):
-        return _InlineFuture(fn, args, kwargs)
-
-    def wait(self, futures):
-        first = next(iter(futures))
-        return [first]
-
-    def close(self):
-        pass
+    def __init__(self, signum: int, finished: int, total: int, checkpoint: Path):
+        super().__init__(signum)
+        self.finished, self.total, self.checkpoint = finished, total, checkpoint
 
 
-class _Pool:
-    def __init__(self, workers: int):
-        self.capacity = workers
-        self.executor = ProcessPoolExecutor(workers)
+class PayloadMapLost(WorkersLost):
+    """The workers are gone (``reason``); ``finished`` of ``total`` points are in ``checkpoint``."""
 
-    def submit(self, fn, *args, **kwargs):
-        return self.executor.submit(fn, *args, **kwargs)
-
-    def wait(self, futures):
-        done, _ = wait(list(futures), return_when=FIRST_COMPLETED)
-        return list(done)
-
-    def close(self, cancel: bool = False):
-        self.executor.shutdown(wait=not cancel, cancel_futures=cancel)
+    def __init__(self, reason: str, finished: int, total: int, checkpoint: Path):
+        super().__init__(reason)
+        self.reason, self.finished, self.total, self.checkpoint = reason, finished, total, checkpoint
 
 
-class _Dask:
-    def __init__(self, address: str):
-        try:
-            from distributed import Client
-        except ImportError:
-            raise ProblemError("--scheduler", "needs the distributed package (pip install dask distributed)") from None
-        try:
-            self.client = Client(address, timeout=30)
-        except (OSError, TimeoutError) as exc:
-            raise ProblemError("--scheduler", f"cannot reach the Dask scheduler at {address}: {exc}") from None
-        self.capacity = max(1, sum(self.client.nthreads().values()))
-
-    def submit(self, fn, *args, **kwargs):
-        return self.client.submit(fn, *args, pure=False, **kwargs)
-
-    def wait(self, futures):
-        from distributed import wait as dask_wait
-        done, _ = dask_wait(list(futures), return_when="FIRST_COMPLETED")
-        return list(done)
-
-    def close(self, cancel: bool = False):
-        self.client.close()
+def _pool(workers: int, scheduler: str | None) -> Pool:
+    """Local processes or a Dask cluster (:mod:`ascentopt.workers`). One worker is a process too,
+    not this one: a solve is minutes of CasADi and Ipopt that a signal cannot cut short in this
+    process (measured: 42 s from SIGTERM to exit solving in-process, 0.3 s with a worker)."""
+    if not scheduler:
+        return LocalPool(workers)
+    try:
+        return DaskPool(scheduler, retries=2)
+    except RuntimeError:
+        raise ProblemError("--scheduler", "needs the distributed package (pip install dask distributed)") from None
+    except (OSError, TimeoutError) as exc:
+        raise ProblemError("--scheduler", f"cannot reach the Dask scheduler at {scheduler}: {exc}") from None
 
 
 # -- the map --------------------------------------------------------------------------------------
@@ -400,9 +375,6 @@ def payload_map(template, altitudes_km, inclinations_deg, out, workers: int = 1,
     resumed = sorted(points)
     pending = [k for k in keys.values() if k not in points]
 
-    def guess_file(key):
-        return directory / WARM_STARTS / f"{key}.npz"
-
     # the seed: the grid point nearest the template's own orbit
     own_altitude = (template.target.perigee_radius - template.earth.radius) / 1e3
     own_inclination = math.degrees(template.target.inclination if template.target.inclination is not None
@@ -410,11 +382,32 @@ def payload_map(template, altitudes_km, inclinations_deg, out, workers: int = 1,
     seed_order = sorted(pending, key=lambda k: (abs(altitudes[index[k][0]] - own_altitude) / 100.0
                                                 + abs(inclinations[index[k][1]] - own_inclination) / 10.0))
 
-    executor = _Dask(scheduler) if scheduler else (_Pool(workers) if workers > 1 else _Inline())
+    with interrupts.stop_on_signals():
+        pool = _pool(workers, scheduler)
+        try:
+            points, solved_now = _run_map(pool, template, altitudes, inclinations, directory, points, pending,
+                                          seed_order, keys, index, stamp, progress, stream)
+        except interrupts.Interrupted as exc:
+            raise PayloadMapInterrupted(exc.signum, len(points), len(keys), directory / CHECKPOINT) from None
+        except WorkersLost as exc:
+            raise PayloadMapLost(str(exc), len(points), len(keys), directory / CHECKPOINT) from None
+    return PayloadMap(template.name, altitudes, inclinations, points, solved_now, resumed,
+                      time.perf_counter() - t_start, workers, scheduler, str(directory))
+
+
+def _run_map(pool: Pool, template, altitudes, inclinations, directory: Path, points: dict, pending: list,
+             seed_order: list, keys: dict, index: dict, stamp: str, progress: bool, stream):
+    """Solve the pending points on ``pool`` as the wavefront allows, each appended to the
+    checkpoint as it comes (``points`` gains them); the pool is terminated on a stop signal or a
+    lost cluster (the exception goes on). Returns (points, keys solved now)."""
     bar = ProgressBar(len(keys), stream=stream, enabled=progress)
-    running: dict[object, str] = {}
+    running: dict[object, tuple[str, tuple]] = {}
+    lost: dict[str, int] = {}
     solved_now: list[str] = []
     checkpoint = directory / CHECKPOINT
+
+    def guess_file(key):
+        return directory / WARM_STARTS / f"{key}.npz"
 
     def solved_neighbour(key):
         i, j = index[key]
@@ -432,16 +425,16 @@ def payload_map(template, altitudes_km, inclinations_deg, out, workers: int = 1,
             guess, meshes = _load_guess(guess_file(neighbour))
             source = (points[neighbour]["altitude_km"], points[neighbour]["inclination_deg"])
             start = f"warm start from {source[0]:g} km {source[1]:g} deg"
-        future = executor.submit(solve_point, template, altitudes[i], inclinations[j], guess, start, source,
-                                 meshes)
-        running[future] = key
+        arguments = (template, altitudes[i], inclinations[j], guess, start, source, meshes)
+        running[pool.submit(solve_point, *arguments)] = (key, arguments)
         pending.remove(key)
 
     try:
         bar.update(len(points), 0, len([k for k in points if not points[k]["success"]]))
         while pending or running:
+            interrupts.check()
             # every point with a solved neighbour is ready; the most-surrounded first
-            while len(running) < executor.capacity:
+            while len(running) < pool.capacity:
                 ready = [(k, solved_neighbour(k)) for k in pending]
                 ready = [(k, n) for k, n in ready if n is not None]
                 if not ready:
@@ -454,27 +447,30 @@ def payload_map(template, altitudes_km, inclinations_deg, out, workers: int = 1,
                 # nothing is ready: start the remaining point nearest the template's orbit cold
                 submit(next(k for k in seed_order if k in pending), None)
                 continue
-            for future in executor.wait(running):
-                key = running.pop(future)
-                record, warm = future.result()
+            for future in pool.wait(list(running), 0.25):
+                interrupts.check()           # a solve a signal cut short is not kept
+                key, arguments = running.pop(future)
+                try:
+                    record, warm = pool.result(future)
+                except TaskLost as exc:      # its worker was lost again and again: once more afresh
+                    lost[key] = lost.get(key, 0) + 1
+                    if lost[key] > 3:
+                        raise WorkersLost(f"point {key} lost its worker {lost[key]} times ({exc})") from None
+                    running[pool.submit(solve_point, *arguments)] = (key, arguments)
+                    continue
                 record["fingerprint"] = stamp
                 if warm is not None:
                     _save_guess(guess_file(key), warm)
-                with checkpoint.open("a") as stream_:
-                    stream_.write(json.dumps(jsonable(record)) + "\n")
+                append_line(checkpoint, record)
                 points[key] = record
                 solved_now.append(key)
                 last = (f"{record['altitude_km']:g} km {record['inclination_deg']:g} deg: "
                         + (f"{record['payload_kg']:.2f} kg" if record["success"] else "failed"))
                 bar.update(len(points), len(running), len([k for k in points if not points[k]["success"]]), last)
     except BaseException:
-        if isinstance(executor, _Pool):
-            executor.close(cancel=True)
-        elif isinstance(executor, _Dask):
-            executor.close()
+        pool.terminate()
         bar.close()
         raise
-    executor.close()
+    pool.close()
     bar.close()
-    return PayloadMap(template.name, altitudes, inclinations, points, solved_now, resumed,
-                      time.perf_counter() - t_start, workers, scheduler, str(directory))
+    return points, solved_now

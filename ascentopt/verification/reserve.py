@@ -7,6 +7,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from .dispersions import input_key
 from .statistics import describe
 
 if TYPE_CHECKING:
@@ -37,8 +38,8 @@ def propellant_needed(problem: MissionProblem, sample: dict, reserve: float | No
     thrust = flow = 0.0          # dispersed last burn: thrust x k_T, flow x k_T / k_I
     for name in problem.phases[-1].burning:
         element = problem.vehicle.element(name)
-        k_thrust = 1.0 + inputs.get(f"thrust[{name}]", 0.0)
-        k_isp = 1.0 + inputs.get(f"isp[{name}]", 0.0)
+        k_thrust = 1.0 + inputs.get(input_key("thrust", name), 0.0)
+        k_isp = 1.0 + inputs.get(input_key("isp", name), 0.0)
         thrust += element.vacuum_thrust * k_thrust
         flow += element.mass_flow * k_thrust / k_isp
     exhaust = thrust / flow
