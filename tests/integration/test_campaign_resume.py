@@ -109,7 +109,7 @@ def reference(solved_dir, tmp_path_factory):
 
 # -- seeding ----------------------------------------------------------------------------------------
 
-def test_a_samples_draws_depend_only_on_the_seed_and_its_index():
+def test_draws_depend_only_on_the_seed_and_the_index():
     problem = load(NAME)
     for runs in (5, 600):          # the scheme campaigns always had: child k of SeedSequence(seed)
         spawned = np.random.SeedSequence(SEED).spawn(runs)[3]
