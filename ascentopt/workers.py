@@ -230,7 +230,11 @@ class DaskPool:
             for name in ("distributed.client", "distributed.comm", "distributed.core", "distributed.batched"):
                 self._quiet[name] = logging.getLogger(name).level
                 logging.getLogger(name).setLevel(logging.CRITICAL)
-        self.client = Client(self.address, timeout=30) if self.own else scheduler
+        try:
+            self.client = Client(self.address, timeout=30) if self.own else scheduler
+        except BaseException:
+            self._restore_logging()
+            raise
         self.retries, self.lost_after = retries, lost_after
         self.capacity = max(1, sum(self.client.nthreads().values()))
         self._no_workers_since: float | None = None
@@ -294,9 +298,12 @@ class DaskPool:
         if self.own:
             with contextlib.suppress(Exception):  # closing a client of a lost cluster
                 self.client.close(timeout=5)
-            for name, level in self._quiet.items():
-                logging.getLogger(name).setLevel(level)
-            self._quiet = {}
+        self._restore_logging()
+
+    def _restore_logging(self) -> None:
+        for name, level in self._quiet.items():
+            logging.getLogger(name).setLevel(level)
+        self._quiet = {}
 
     def terminate(self) -> None:
         """Cancel this campaign's tasks (the cluster goes on) and close an own client."""

@@ -78,14 +78,20 @@ def fly_samples(payload: Payload, jobs: list[Job], on_samples: Callable[[list[di
     pool: Pool
     if scheduler is not None:
         pool = DaskPool(scheduler)
-        shared = pool.share(payload)
-        tasks = [(k, fly_batch, (shared, jobs[k:k + DASK_BATCH])) for k in range(0, len(jobs), DASK_BATCH)]
     elif workers <= 1:
         pool = InlinePool()
-        tasks = [(index, fly_batch, (payload, [(index, inputs)])) for index, inputs in jobs]
     else:
         pool = LocalPool(workers, _init_local, (payload,))
-        tasks = [(index, _local_batch, ([(index, inputs)],)) for index, inputs in jobs]
-    description = pool.description
+    try:
+        if isinstance(pool, DaskPool):
+            shared = pool.share(payload)
+            tasks = [(k, fly_batch, (shared, jobs[k:k + DASK_BATCH])) for k in range(0, len(jobs), DASK_BATCH)]
+        elif isinstance(pool, InlinePool):
+            tasks = [(index, fly_batch, (payload, [(index, inputs)])) for index, inputs in jobs]
+        else:
+            tasks = [(index, _local_batch, ([(index, inputs)],)) for index, inputs in jobs]
+    except BaseException:
+        pool.terminate()
+        raise
     run_tasks(pool, tasks, lambda _key, samples: on_samples(samples))
-    return description
+    return pool.description

@@ -305,3 +305,37 @@ def test_a_campaign_whose_cluster_disappears_keeps_what_finished(solved_dir, ref
     local = command[1:at] + command[at + 2:] + ["--workers", "2"]      # the rest on this machine
     assert run_ascentopt(local) in (0, 1)
     assert _report(out) == _report(reference)
+
+
+# -- the payload map ---------------------------------------------------------------------------------
+
+def test_a_stopped_payload_map_says_how_to_resume_and_resumes(tmp_path, capsys):
+    """One worker (the default): a solve in flight is a worker process the parent ends, not a
+    CasADi call in the parent that no signal cuts short (it took 42 s to stop in-process)."""
+    out, err = tmp_path / "map", tmp_path / "stderr.txt"
+    checkpoint = out / "payload_map.jsonl"
+    grid = ["--altitudes", "400,420", "--inclinations", "30,35"]
+    process = _start(["study", "payload-map", str(PROBLEMS / "thesis_400km.toml"), "--out", str(out), *grid,
+                      "--no-progress"], err)
+    try:
+        _wait_for(checkpoint, 1, process)               # the seed point; the next solve is running
+        workers = _children(process.pid)
+        sent = time.monotonic()
+        process.send_signal(signal.SIGINT)
+        code = process.wait(timeout=10)
+        seconds = time.monotonic() - sent
+    finally:
+        if process.poll() is None:
+            process.kill()
+    text = err.read_text()
+    assert code == 130 and seconds < 10 and "Traceback" not in text, text[-2000:]
+    messages = [line for line in text.splitlines() if line.startswith("interrupted")]
+    assert len(messages) == 1 and f"1 of 4 points finished, kept in {checkpoint}" in messages[0], text[-500:]
+    time.sleep(0.5)
+    assert workers and not [pid for pid in workers if _alive(pid)]
+    command = shlex.split(messages[0].split("resume with: ", 1)[1])
+    assert command[:3] == ["ascentopt", "study", "payload-map"]
+    assert run_ascentopt(command[1:] + ["--workers", "2"]) == 0
+    data = json.loads((out / "payload_map.json").read_text())
+    assert data["complete"] and len(data["resumed_from_checkpoint"]) == 1 and len(data["solved_this_run"]) == 3
+    assert "| 400 km |" in capsys.readouterr().out
