@@ -251,7 +251,8 @@ def _campaign(problem: MissionProblem, payload: Payload, runs: int, seed: int, w
             done.setdefault(record["index"], record)
     resumed = len(done)
     path = None if store is None else store.path
-    used: int | str = workers or os.cpu_count() or 1
+    count = workers or os.cpu_count() or 1
+    used: int | str = count
     try:
         with interrupts.raising():
             nominal = fly_sample(payload, -1, {})    # also builds (and compiles) the model once here
@@ -269,8 +270,7 @@ def _campaign(problem: MissionProblem, payload: Payload, runs: int, seed: int, w
 
         try:
             if jobs:
-                where = fly_samples(payload, jobs, keep, workers=used if scheduler is None else 1,
-                                    scheduler=scheduler)
+                where = fly_samples(payload, jobs, keep, workers=count, scheduler=scheduler)
                 used = where if scheduler is not None else used
             elif scheduler is not None:
                 used = "dask (nothing to fly)"

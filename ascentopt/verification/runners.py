@@ -14,7 +14,7 @@ import time
 from collections.abc import Callable
 from typing import Any, TextIO
 
-from ..workers import DaskPool, InlinePool, LocalPool, Pool, run_tasks
+from ..workers import DaskPool, InlinePool, LocalPool, Pool, Task, run_tasks
 from .samples import Payload, fly_batch, prepare
 
 __all__ = ["DASK_BATCH", "Progress", "fly_samples"]
@@ -82,6 +82,7 @@ def fly_samples(payload: Payload, jobs: list[Job], on_samples: Callable[[list[di
         pool = InlinePool()
     else:
         pool = LocalPool(workers, _init_local, (payload,))
+    tasks: list[Task]
     try:
         if isinstance(pool, DaskPool):
             shared = pool.share(payload)
