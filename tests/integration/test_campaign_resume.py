@@ -249,30 +249,41 @@ def _cluster():
 
 
 @pytest.mark.slow
-def test_a_dask_worker_killed_mid_campaign_is_retried(tmp_path):
+def test_dask_workers_killed_mid_campaign_are_retried(tmp_path):
+    """One worker killed (SIGKILL) while it flies a task, then both at once (the issue's
+    FutureCancelledError: the data they held is gone): the nannies restart them, the scheduler
+    reschedules the lost tasks and recomputes the shared payload, and the campaign ends with every
+    sample, equal to the local run."""
     problem, history = load(NAME), _history()
-    runs = 16
+    runs = 20
     local = run_montecarlo(problem, history=history, runs=runs, seed=21, workers=1)
     checkpoint = tmp_path / "montecarlo.jsonl"
     distributed, cluster = _cluster()
-    killed: list[tuple[int, int]] = []
+    killed: list[tuple[list[int], int]] = []
     with cluster, distributed.Client(cluster) as client:
-        pids = client.run(os.getpid)
 
-        def kill_one():
-            while _lines(checkpoint) < 1 + 4:
+        def kill(after: int, every: bool) -> None:
+            while _lines(checkpoint) < 1 + after:
                 time.sleep(0.05)
+            pids = client.run(os.getpid)
             busy = [w for w, tasks in client.processing().items() if tasks and w in pids] or list(pids)
-            os.kill(pids[busy[0]], signal.SIGKILL)
-            killed.append((pids[busy[0]], _lines(checkpoint) - 1))
+            chosen = list(pids.values()) if every else [pids[busy[0]]]
+            for pid in chosen:
+                os.kill(pid, signal.SIGKILL)
+            killed.append((chosen, _lines(checkpoint) - 1))
 
-        killer = threading.Thread(target=kill_one, daemon=True)
-        killer.start()
+        def killer() -> None:
+            kill(4, every=False)
+            kill(12, every=True)
+
+        thread = threading.Thread(target=killer, daemon=True)
+        thread.start()
         remote = run_montecarlo(problem, history=history, runs=runs, seed=21, scheduler=cluster.scheduler_address,
                                 checkpoint=checkpoint)
-        killer.join(5)
-    assert killed and killed[0][1] < runs, "the worker was not killed mid-campaign"
-    assert not _alive(killed[0][0])
+        thread.join(5)
+    assert len(killed) == 2 and len(killed[1][0]) == 2, killed
+    assert all(finished < runs for _, finished in killed), "a kill came after the campaign"
+    assert not any(_alive(pid) for pids, _ in killed for pid in pids)
     assert remote.samples == local.samples and remote.summary == local.summary
     indices = [json.loads(line)["index"] for line in checkpoint.read_text().splitlines()[1:]]
     assert sorted(indices) == list(range(runs))
