@@ -173,8 +173,11 @@ class LocalPool:
         self.executor.shutdown(wait=True)
 
     def terminate(self) -> None:
-        """Cancel what is pending and end every worker now (SIGTERM, then SIGKILL after 2 s)."""
+        """Cancel what is pending and end every worker now (SIGTERM, then SIGKILL after 2 s), then
+        wait for the executor's manager thread (at exit, Python wakes every manager thread still
+        running through a pipe that thread closes: a race that prints "Bad file descriptor")."""
         workers = self.processes()
+        manager = getattr(self.executor, "_executor_manager_thread", None)
         self.executor.shutdown(wait=False, cancel_futures=True)
         for process in workers:
             with contextlib.suppress(OSError, ValueError):
@@ -186,8 +189,8 @@ class LocalPool:
                 if process.is_alive():
                     process.kill()
                     process.join(1.0)
-        with contextlib.suppress(Exception):      # the workers are gone already
-            self.executor.shutdown(wait=True)
+        if isinstance(manager, threading.Thread) and manager is not threading.current_thread():
+            manager.join(5.0)
 
 
 # -- a Dask cluster -----------------------------------------------------------------------------------
