@@ -177,8 +177,8 @@ def test_a_checkpoint_of_another_campaign_is_refused(solved_dir, reference, tmp_
     base = ["montecarlo", MISSION, "--runs", str(RUNS), "--workers", "1", "--result", str(solved_dir),
             "--out", str(out)]
 
-    def refused(*extra: str) -> str:
-        assert run_ascentopt(base + list(extra)) == 2
+    def refused(*extra: str, command: list[str] = base) -> str:
+        assert run_ascentopt(command + list(extra)) == 2
         err = capsys.readouterr().err
         assert len(err.strip().splitlines()) == 1 and "Traceback" not in err
         return err
@@ -187,7 +187,7 @@ def test_a_checkpoint_of_another_campaign_is_refused(solved_dir, reference, tmp_
     assert "payload kg (--payload-kg): null in the checkpoint, 30 now" in refused(
         "--seed", str(SEED), "--payload-kg", "30", "--resume")
     assert "holds a montecarlo campaign already (40 records): resume it (--resume)" in refused("--seed", str(SEED))
-    assert "--resume: needs --out" in refused("--seed", str(SEED), "--resume", "--out", "")
+    assert "--resume: needs --out" in refused("--seed", str(SEED), "--resume", command=base[:-2])
     lines = (out / "montecarlo.jsonl").read_text()
     assert lines == (reference / "montecarlo.jsonl").read_text()           # untouched
     # another mission's content (its thrust dispersion doubled), same name and history
@@ -195,7 +195,7 @@ def test_a_checkpoint_of_another_campaign_is_refused(solved_dir, reference, tmp_
     thrust = problem.dispersions.get("thrust")
     edited = dataclasses.replace(problem, dispersions=Dispersions(tuple(
         dataclasses.replace(d, spread=2 * d.spread) if d is thrust else d for d in problem.dispersions.entries)))
-    with pytest.raises(CheckpointError, match=r"another campaign \(the mission \(its parsed content\) differs"):
+    with pytest.raises(CheckpointError, match=r"another campaign \(.*the mission \(its parsed content\) differs"):
         run_montecarlo(edited, history=AttitudeHistory.from_trajectory_csv(solved_dir.parent / "trajectory.csv",
                                                                            solved(NAME).payload_mass),
                        runs=RUNS, seed=SEED, workers=1, checkpoint=out / "montecarlo.jsonl", resume=True)
