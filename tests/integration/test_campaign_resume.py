@@ -77,8 +77,10 @@ def _alive(pid: int) -> bool:
 
 
 def _start(args: list[str], stderr_path: Path) -> subprocess.Popen:
+    """``python -m ascentopt ARGS`` in the folder of ``stderr_path`` (a process killed while CasADi
+    compiles leaves its empty jit_tmp*.c in the working folder: not in the repository)."""
     env = {**os.environ, "PYTHONPATH": str(ROOT)}
-    return subprocess.Popen([sys.executable, "-m", "ascentopt", *args], cwd=ROOT, env=env,
+    return subprocess.Popen([sys.executable, "-m", "ascentopt", *args], cwd=stderr_path.parent, env=env,
                             stdout=subprocess.DEVNULL, stderr=stderr_path.open("w"))
 
 
@@ -249,11 +251,12 @@ def _cluster():
 
 
 @pytest.mark.slow
-def test_dask_workers_killed_mid_campaign_are_retried(tmp_path):
+def test_dask_workers_killed_mid_campaign_are_retried(tmp_path, monkeypatch):
     """One worker killed (SIGKILL) while it flies a task, then both at once (the issue's
     FutureCancelledError: the data they held is gone): the nannies restart them, the scheduler
     reschedules the lost tasks and recomputes the shared payload, and the campaign ends with every
     sample, equal to the local run."""
+    monkeypatch.chdir(tmp_path)                # the workers' folder (see _start)
     problem, history = load(NAME), _history()
     runs = 20
     local = run_montecarlo(problem, history=history, runs=runs, seed=21, workers=1)
@@ -290,7 +293,8 @@ def test_dask_workers_killed_mid_campaign_are_retried(tmp_path):
 
 
 @pytest.mark.slow
-def test_a_campaign_whose_cluster_disappears_keeps_what_finished(solved_dir, reference, tmp_path):
+def test_a_campaign_whose_cluster_disappears_keeps_what_finished(solved_dir, reference, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)                # the workers' folder (see _start)
     _, cluster = _cluster()
     out, err = tmp_path / "mc", tmp_path / "stderr.txt"
     checkpoint = out / "montecarlo.jsonl"
