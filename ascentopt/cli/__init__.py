@@ -6,7 +6,9 @@ Exit status: 0 success, 1 a solve or run that did not succeed, 2 bad input (miss
 from __future__ import annotations
 
 import argparse
+import signal
 import sys
+import threading
 
 from ..errors import ProblemError
 from .design import add_parsers as add_design
@@ -28,11 +30,32 @@ def build_parser() -> argparse.ArgumentParser:
 def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
+    interrupted: list[int] = []
+
+    def on_interrupt(signum: int, frame: object) -> None:
+        interrupted.append(signum)
+        raise KeyboardInterrupt
+
+    # Ctrl-C inside CasADi comes back as its own RuntimeError or SystemError, or is swallowed by
+    # Ipopt: the flag, not the exception's type, says that the user stopped the command
+    in_main_thread = threading.current_thread() is threading.main_thread()
+    previous = signal.signal(signal.SIGINT, on_interrupt) if in_main_thread else None
     try:
-        return args.func(args)
+        status = args.func(args)
     except ProblemError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
+    except BaseException:
+        if not interrupted:
+            raise
+        status = 130
+    finally:
+        if previous is not None:
+            signal.signal(signal.SIGINT, previous)
+    if interrupted:
+        print(f"stopped: interrupted (Ctrl-C) during 'ascentopt {args.command}'", file=sys.stderr)
+        return 130
+    return status
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -34,6 +34,7 @@ from .ipopt import (
     WARM_START_OPTIONS,
     WARM_UP_RETRY_OPTIONS,
     IpoptOptions,
+    IpoptStatus,
     failure_reason,
     is_converged,
     solver_options,
@@ -298,6 +299,9 @@ def _solve_round(problem: MissionProblem, context: _Context, meshes, guess, opti
                       **duals)
     t2 = time.perf_counter()
     stats = solver.stats()
+    if stats.get("return_status") == IpoptStatus.USER_REQUESTED_STOP:
+        # CasADi turns Ctrl-C inside Ipopt into this status: the user stopped the solve, not a round
+        raise KeyboardInterrupt
     w = np.asarray(solution["x"]).ravel()
     phases, models = _phase_solutions(nlp, w)
     return _Round(nlp, w, np.asarray(solution["g"]).ravel(), duals_of(nlp, solution["lam_x"], solution["lam_g"]),
