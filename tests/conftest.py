@@ -28,6 +28,29 @@ def solve_mission():
     return solved
 
 
+def memoise_generic_aero(monkeypatch):
+    """Building the generic aero table (a CasADi interpolant, ~15 ms) dominates a mission load;
+    memoise successful builds by their (hashable) arguments, so that thousands of loads in the fuzz
+    tests stay fast. Failures are not cached: every invalid aero description still reaches the
+    real ``make_aero``."""
+    from ascentopt.mission import vehicle_reader as vehicle_reader_module
+    real = vehicle_reader_module.make_aero
+
+    @functools.cache
+    def cached(kind, items):
+        return real(kind, **dict(items))
+
+    def make_aero(kind, **params):
+        try:
+            key = tuple(sorted(params.items()))
+            hash(key)
+        except TypeError:
+            return real(kind, **params)
+        return cached(kind, key)
+
+    monkeypatch.setattr(vehicle_reader_module, "make_aero", make_aero)
+
+
 def pytest_addoption(parser):
     parser.addoption("--run-studies", action="store_true",
                      help="also run the tests marked full_study (whole design studies, minutes each)")

@@ -38,7 +38,7 @@ from pathlib import Path
 import pytest
 
 import ascentopt.cli as cli
-import ascentopt.mission.vehicle_reader as vehicle_reader_module
+from tests.conftest import memoise_generic_aero
 
 REPO = Path(__file__).resolve().parents[2]
 MISSIONS = sorted((REPO / "problems").glob("*.toml"))
@@ -51,24 +51,10 @@ MAX_SECONDS = 5.0
 
 @pytest.fixture(autouse=True)
 def _fast(monkeypatch):
-    """Memoise the two costs that repeat identically in every call: the generic aero table (a
-    CasADi interpolant, ~15 ms) for the same arguments, and the argument parser (~10 ms to
-    build; parsing does not change it). Failures are not cached."""
-    real = vehicle_reader_module.make_aero
-
-    @functools.cache
-    def cached(kind, items):
-        return real(kind, **dict(items))
-
-    def make_aero(kind, **params):
-        try:
-            key = tuple(sorted(params.items()))
-            hash(key)
-        except TypeError:
-            return real(kind, **params)
-        return cached(kind, key)
-
-    monkeypatch.setattr(vehicle_reader_module, "make_aero", make_aero)
+    """Memoise the two costs that repeat identically in every call: the generic aero table for
+    the same arguments (tests/conftest.py) and the argument parser (~10 ms to build; parsing does
+    not change it)."""
+    memoise_generic_aero(monkeypatch)
     monkeypatch.setattr(cli, "build_parser", functools.cache(cli.build_parser))
 
 

@@ -17,7 +17,6 @@ is reproducible; regression cases for tracebacks found this way are listed in ``
 from __future__ import annotations
 
 import copy
-import functools
 import math
 import random
 import tomllib
@@ -25,7 +24,6 @@ from pathlib import Path
 
 import pytest
 
-import ascentopt.mission.vehicle_reader as vehicle_reader_module
 from ascentopt.errors import ProblemError
 from ascentopt.mission.objectives import OBJECTIVES
 from ascentopt.mission.problem import ATMOSPHERES, MissionProblem
@@ -34,6 +32,7 @@ from ascentopt.mission.targets import TARGET_KINDS
 from ascentopt.mission.vehicle_reader import AERO_MODELS
 from ascentopt.models.earth import EARTH_MODELS
 from ascentopt.transcription import TRANSCRIPTIONS
+from tests.conftest import memoise_generic_aero
 
 REPO = Path(__file__).resolve().parents[2]
 MISSIONS = sorted((REPO / "problems").glob("*.toml"))
@@ -79,24 +78,8 @@ def _load(path: Path) -> dict:
 
 @pytest.fixture(autouse=True)
 def _cached_aero(monkeypatch):
-    """Building the generic aero table (a CasADi interpolant, ~15 ms) dominates a load; memoise
-    successful builds by their (hashable) arguments so 2400 loads stay fast. Failures are not
-    cached, so every invalid aero description still reaches the real ``make_aero``."""
-    real = vehicle_reader_module.make_aero
-
-    @functools.cache
-    def cached(kind, items):
-        return real(kind, **dict(items))
-
-    def make_aero(kind, **params):
-        try:
-            key = tuple(sorted(params.items()))
-            hash(key)
-        except TypeError:
-            return real(kind, **params)
-        return cached(kind, key)
-
-    monkeypatch.setattr(vehicle_reader_module, "make_aero", make_aero)
+    """2400 loads: the generic aero table memoised (tests/conftest.py)."""
+    memoise_generic_aero(monkeypatch)
 
 
 # -- walking a mission dict -------------------------------------------------------------------
