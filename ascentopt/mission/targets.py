@@ -28,6 +28,7 @@ from ..orbit import (
     apsides_residuals,
     circular_orbit_residuals,
     orbit_target_residuals,
+    sin_flight_path_angle,
     state_from_elements,
 )
 
@@ -156,7 +157,7 @@ class TargetKind:
             out.append(("insertion altitude", ca.norm_2(r) / (target.insertion_radius / length) - 1))
         if target.flight_path_angle is not None and not self.fixes_flight_path_angle:
             out.append(("insertion flight-path angle",
-                        ca.dot(r, v) / (ca.norm_2(r) * ca.norm_2(v)) - math.sin(target.flight_path_angle)))
+                        sin_flight_path_angle(r, v) - math.sin(target.flight_path_angle)))
         return out
 
     # -- the initial guess --------------------------------------------------------------------------
